@@ -1,0 +1,1 @@
+"""Compiled hot paths (Numba). Functions here take flat arrays and never validate input."""

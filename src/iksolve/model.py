@@ -1,0 +1,543 @@
+"""`Model`: a tree of joints flattened parents-first, with FK, Jacobians and integration.
+
+Build one with `ModelBuilder` (or a reader in `iksolve.io`). Each node of the tree is a
+frame: its world transform is ``W = W_parent · origin · M(q)``, where `origin` is the
+constant transform from the parent frame and ``M(q)`` is the joint's motion.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import joints as jt
+from .errors import InputError, ModelError
+from .kernels import kinematics as kin
+
+
+@dataclass(frozen=True)
+class Node:
+    """One frame of the tree.
+
+    Attributes:
+        name: unique frame name (an effector name).
+        parent: index of the parent node, -1 for a root.
+        origin: (4, 4) transform from the parent frame to this joint's frame, before motion.
+        joint: the joint that moves this frame relative to `origin`.
+        box: optional (2, 3) min and max corners of a drawn box in the local frame.
+    """
+
+    name: str
+    parent: int
+    origin: np.ndarray
+    joint: jt.Joint
+    box: np.ndarray | None = None
+
+
+def _transform(offset: Sequence[float] | None, rotation: np.ndarray | None,
+               origin: np.ndarray | None, name: str) -> np.ndarray:
+    """The 4x4 origin of a node from an offset and rotation, or a given 4x4 matrix."""
+    if origin is not None:
+        if offset is not None or rotation is not None:
+            raise ModelError(f"{name}: give origin= or offset=/rotation=, not both")
+        out = np.array(origin, dtype=float)
+        if out.shape != (4, 4) or not np.isfinite(out).all():
+            raise ModelError(f"{name}: origin must be a finite 4x4 matrix")
+    else:
+        out = np.eye(4)
+        if offset is not None:
+            out[:3, 3] = np.asarray(offset, dtype=float).reshape(3)
+        if rotation is not None:
+            out[:3, :3] = np.asarray(rotation, dtype=float).reshape(3, 3)
+        if not np.isfinite(out).all():
+            raise ModelError(f"{name}: offset and rotation must be finite")
+    rot = out[:3, :3]
+    if not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+        raise ModelError(f"{name}: origin rotation is not a proper rotation matrix")
+    if not np.allclose(out[3], (0.0, 0.0, 0.0, 1.0)):
+        raise ModelError(f"{name}: origin bottom row must be 0 0 0 1")
+    return out
+
+
+class ModelBuilder:
+    """Collects frames in any order and builds a `Model` ordered depth-first, parents first.
+
+    Example:
+        >>> b = ModelBuilder("arm")
+        >>> b.add("shoulder", Ball())
+        >>> b.add("elbow", Hinge((0, 0, 1), lower=0, upper=2.5), parent="shoulder",
+        ...       offset=(0, -0.3, 0))
+        >>> model = b.build()
+    """
+
+    def __init__(self, name: str = "model"):
+        self.name = name
+        self._entries: list[tuple[str, str | None, np.ndarray, jt.Joint, np.ndarray | None]] = []
+        self._names: set[str] = set()
+
+    def add(
+        self,
+        name: str,
+        joint: jt.Joint | None = None,
+        parent: str | None = None,
+        offset: Sequence[float] | None = None,
+        rotation: np.ndarray | None = None,
+        origin: np.ndarray | None = None,
+        box: np.ndarray | None = None,
+    ) -> str:
+        """Add a frame; the parent may be added later. Returns `name`.
+
+        Args:
+            name: unique frame name.
+            joint: the joint moving this frame (default `Fixed`).
+            parent: name of the parent frame, None for a root.
+            offset: (3,) position of the joint in the parent frame.
+            rotation: (3, 3) orientation of the joint frame in the parent frame.
+            origin: (4, 4) parent-to-joint transform, instead of offset/rotation.
+            box: (2, 3) min and max corners of the drawn bone box (local frame).
+
+        Raises:
+            ModelError: repeated name, bad joint or transform.
+        """
+        if not isinstance(name, str) or not name:
+            raise ModelError(f"frame name must be a non-empty string, got {name!r}")
+        if name in self._names:
+            raise ModelError(f"frame name {name!r} is used twice")
+        joint = jt.Fixed() if joint is None else joint
+        if not isinstance(joint, jt.Joint):
+            raise ModelError(f"{name}: joint must be an iksolve joint, got {type(joint).__name__}")
+        box_arr = None
+        if box is not None:
+            box_arr = np.asarray(box, dtype=float)
+            if box_arr.shape != (2, 3) or not np.isfinite(box_arr).all():
+                raise ModelError(f"{name}: box must be finite (2, 3) min/max corners")
+        self._entries.append((name, parent, _transform(offset, rotation, origin, name), joint,
+                              box_arr))
+        self._names.add(name)
+        return name
+
+    def build(self) -> Model:
+        """The model, frames in depth-first pre-order (children in insertion order).
+
+        Raises:
+            ModelError: a parent that does not exist, a loop, or an empty model.
+        """
+        if not self._entries:
+            raise ModelError(f"model {self.name!r} has no frames")
+        children: dict[str | None, list[int]] = {}
+        for i, (name, parent, *_rest) in enumerate(self._entries):
+            if parent is not None and parent not in self._names:
+                hint = _close_match(parent, self._names)
+                raise ModelError(f"frame {name!r} has unknown parent {parent!r}{hint}")
+            children.setdefault(parent, []).append(i)
+        order: list[int] = []
+        stack = list(reversed(children.get(None, [])))
+        while stack:
+            i = stack.pop()
+            order.append(i)
+            stack.extend(reversed(children.get(self._entries[i][0], [])))
+        if len(order) != len(self._entries):
+            placed = {self._entries[i][0] for i in order}
+            stuck = sorted(n for n, *_ in self._entries if n not in placed)
+            raise ModelError(f"frames {stuck} form a loop: none of them reaches a root")
+        index = {self._entries[i][0]: k for k, i in enumerate(order)}
+        nodes = []
+        for i in order:
+            name, parent, origin, joint, box = self._entries[i]
+            nodes.append(Node(name, -1 if parent is None else index[parent], origin, joint, box))
+        return Model(nodes, name=self.name)
+
+
+def _close_match(name: str, names: Iterable[str]) -> str:
+    """', did you mean ...?' for the closest of `names`, or ''."""
+    best = difflib.get_close_matches(name, list(names), n=1)
+    return f" (did you mean {best[0]!r}?)" if best else ""
+
+
+class Model:
+    """An articulated figure: frames parents-first, joints, limits, and compiled kinematics.
+
+    Attributes:
+        name: a label (file stem for loaded models).
+        nodes: tuple of `Node`, parents before children.
+        joint_names: frame names, parents first (same as `effector_names`).
+        dof_names: one name per tangent DOF.
+        config_size: nq, the length of a configuration q.
+        dof_count: nv, the length of a tangent step dq and of Jacobian rows.
+        lower, upper: (nq,) coordinate limits, -inf/inf where free.
+        stiffness: (nv,) per-DOF stiffness.
+    """
+
+    def __init__(self, nodes: Sequence[Node], name: str = "model"):
+        self.name = name
+        self.nodes = tuple(nodes)
+        names = [n.name for n in self.nodes]
+        if len(set(names)) != len(names):
+            raise ModelError("frame names must be unique")
+        for i, node in enumerate(self.nodes):
+            if not -1 <= node.parent < i:
+                raise ModelError(f"frame {node.name!r}: parent must come before the child")
+        self.joint_names = tuple(names)
+        self._index = {n: i for i, n in enumerate(names)}
+        self._flatten()
+
+    # ----------------------------------------------------------------- flattening
+    def _flatten(self) -> None:
+        """Assign coordinate/DOF indices and build the kernel arrays."""
+        nq = nv = 0
+        q_start, v_start = [], []
+        for node in self.nodes:
+            q_start.append(nq)
+            v_start.append(nv)
+            nq += node.joint.nq
+            nv += node.joint.nv
+        self.config_size, self.dof_count = nq, nv
+
+        joint_int = np.zeros((len(self.nodes), 5), dtype=np.int64)
+        prim_int, prim_flt, col_int, col_mult = [], [], [], []
+        scalar_q, scalar_v, quat_q, quat_v = [], [], [], []
+        lower, upper, rest = np.full(nq, -np.inf), np.full(nq, np.inf), np.zeros(nq)
+        stiffness, rotational = np.ones(nv), np.zeros(nv, dtype=bool)
+        dof_names: list[str] = []
+        self._custom: list[tuple[jt.Custom, int]] = []
+        custom_dofs = 0
+        for j, node in enumerate(self.nodes):
+            joint, qs, vs = node.joint, q_start[j], v_start[j]
+            joint_int[j, 0] = node.parent
+            joint_int[j, 1] = len(prim_int)
+            joint_int[j, 3] = len(col_int)
+            lower[qs:qs + joint.nq] = joint.lower
+            upper[qs:qs + joint.nq] = joint.upper
+            rest[qs:qs + joint.nq] = joint.rest
+            stiffness[vs:vs + joint.nv] = joint.stiffness
+            rotational[vs:vs + joint.nv] = joint.is_rotational
+            base = joint.name or node.name
+            dof_names += [f"{base}.{s}" if s else base for s in joint.dof_suffixes()]
+            leader = self._mimic_leader(node) if isinstance(joint, jt.Mimic) else None
+            for prim in joint.primitives():
+                mult, bias = 1.0, 0.0
+                row = [prim.kind, qs + prim.coord, len(col_int), 0, 0]
+                if leader is not None:
+                    row[1], mult, bias = q_start[leader], joint.multiplier, joint.offset
+                    col_int.append((prim.kind, v_start[leader]))
+                    col_mult.append(mult)
+                elif prim.kind in (jt.ROTATION, jt.TRANSLATION):
+                    col_int.append((prim.kind, vs + prim.coord))
+                    col_mult.append(1.0)
+                    scalar_q.append(qs + prim.coord)
+                    scalar_v.append(vs + prim.coord)
+                elif prim.kind == jt.QUATERNION:
+                    vq = vs + prim.coord  # Spherical: 0, Free: 3 (after 3 translations)
+                    col_int += [(jt.ROTATION, vq + k) for k in range(3)]
+                    col_mult += [1.0] * 3
+                    quat_q.append(qs + prim.coord)
+                    quat_v.append(vq)
+                else:
+                    assert isinstance(joint, jt.Custom)
+                    row[3], row[4] = len(self._custom), custom_dofs
+                    self._custom.append((joint, qs))
+                    custom_dofs += joint.nq
+                    col_int += [(jt.CUSTOM, vs + k) for k in range(joint.nq)]
+                    col_mult += [1.0] * joint.nq
+                    scalar_q += range(qs, qs + joint.nq)
+                    scalar_v += range(vs, vs + joint.nq)
+                prim_int.append(row)
+                prim_flt.append((*prim.axis, mult, bias))
+            joint_int[j, 2] = len(prim_int)
+            joint_int[j, 4] = len(col_int)
+
+        self._joint_int = joint_int
+        self._origin = np.ascontiguousarray(np.stack([n.origin for n in self.nodes]))
+        self._prim_int = np.array(prim_int, dtype=np.int64).reshape(-1, 5)
+        self._prim_flt = np.array(prim_flt, dtype=float).reshape(-1, 5)
+        self._col_int = np.array(col_int, dtype=np.int64).reshape(-1, 2)
+        self._col_mult = np.array(col_mult, dtype=float)
+        self._scalar_q = np.array(scalar_q, dtype=np.int64)
+        self._scalar_v = np.array(scalar_v, dtype=np.int64)
+        self._quat_q = np.array(quat_q, dtype=np.int64)
+        self._quat_v = np.array(quat_v, dtype=np.int64)
+        self._custom_dofs = custom_dofs
+        self.lower, self.upper, self._rest = lower, upper, rest
+        self.stiffness, self.rotational = stiffness, rotational
+        self.dof_names = tuple(dof_names)
+        self.lower.setflags(write=False)
+        self.upper.setflags(write=False)
+        self.stiffness.setflags(write=False)
+
+    def _mimic_leader(self, node: Node) -> int:
+        """Index of the 1-DOF scalar joint a mimic node follows."""
+        joint = node.joint
+        assert isinstance(joint, jt.Mimic)
+        leader = self._index.get(joint.leader)
+        if leader is None:
+            raise ModelError(f"mimic frame {node.name!r} follows unknown frame {joint.leader!r}")
+        if not isinstance(self.nodes[leader].joint, jt.Hinge | jt.Prismatic):
+            raise ModelError(f"mimic frame {node.name!r} must follow a hinge or prismatic joint")
+        return leader
+
+    # ----------------------------------------------------------------- names and checks
+    @property
+    def effector_names(self) -> tuple[str, ...]:
+        """Every frame a goal may name (all frames)."""
+        return self.joint_names
+
+    @property
+    def has_custom(self) -> bool:
+        """True when a `Custom` joint forces the slow (Python) path."""
+        return bool(self._custom)
+
+    def frame_index(self, name: str | int, argument: str = "effector") -> int:
+        """Index of a frame by name (or a valid index); InputError naming `argument`."""
+        if isinstance(name, int | np.integer) and not isinstance(name, bool):
+            if 0 <= int(name) < len(self.nodes):
+                return int(name)
+            raise InputError(f"{argument}: frame index {name} out of range 0..{len(self.nodes)-1}")
+        index = self._index.get(name)  # type: ignore[arg-type]
+        if index is None:
+            hint = _close_match(str(name), self._index)
+            raise InputError(f"{argument}: unknown frame {name!r}{hint}")
+        return index
+
+    def check_config(self, q: Sequence[float] | np.ndarray, argument: str = "q") -> np.ndarray:
+        """`q` as a float (nq,) array; InputError if the shape is wrong or it is not finite."""
+        arr = np.asarray(q, dtype=float)
+        if arr.shape != (self.config_size,):
+            raise InputError(f"{argument} must have shape ({self.config_size},), got {arr.shape}")
+        if not np.isfinite(arr).all():
+            raise InputError(f"{argument} contains NaN or inf")
+        return np.ascontiguousarray(arr)
+
+    def _check_tangent(self, dq: Sequence[float] | np.ndarray, argument: str) -> np.ndarray:
+        arr = np.asarray(dq, dtype=float)
+        if arr.shape != (self.dof_count,):
+            raise InputError(f"{argument} must have shape ({self.dof_count},), got {arr.shape}")
+        if not np.isfinite(arr).all():
+            raise InputError(f"{argument} contains NaN or inf")
+        return np.ascontiguousarray(arr)
+
+    # ----------------------------------------------------------------- kinematics
+    def _custom_terms(self, q: np.ndarray, derivatives: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Custom joints' local transforms and (optionally) their central differences."""
+        mats = np.zeros((len(self._custom), 4, 4))
+        dmats = np.zeros((self._custom_dofs if derivatives else 0, 4, 4))
+        row = 0
+        for c, (joint, qs) in enumerate(self._custom):
+            qj = q[qs:qs + joint.nq]
+            mats[c] = joint.evaluate(qj)
+            if derivatives:
+                for k in range(joint.nq):
+                    step = np.zeros(joint.nq)
+                    step[k] = joint.step
+                    dmats[row] = (joint.evaluate(qj + step) - joint.evaluate(qj - step)) / (
+                        2.0 * joint.step)
+                    row += 1
+        return mats, dmats
+
+    def _kinematics(self, q: np.ndarray, columns: bool) -> tuple[np.ndarray, np.ndarray,
+                                                                 np.ndarray]:
+        """Run the FK kernel: world (nj, 4, 4), column axes and points (nc, 3)."""
+        mats, dmats = self._custom_terms(q, columns)
+        world = np.empty((len(self.nodes), 4, 4))
+        col_axis = np.empty((len(self._col_int), 3))
+        col_point = np.empty((len(self._col_int), 3))
+        kin.forward_kinematics(q, self._joint_int, self._origin, self._prim_int, self._prim_flt,
+                               mats, dmats, world, col_axis, col_point)
+        return world, col_axis, col_point
+
+    def fk_array(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
+        """World transforms of all frames, (nj, 4, 4), in `joint_names` order."""
+        return self._kinematics(self.check_config(q), columns=False)[0]
+
+    def fk(self, q: Sequence[float] | np.ndarray) -> dict[str, np.ndarray]:
+        """World transform (4, 4) of every frame at configuration `q` (nq,), by name."""
+        world = self.fk_array(q)
+        return {name: world[i] for i, name in enumerate(self.joint_names)}
+
+    def jacobian(
+        self,
+        q: Sequence[float] | np.ndarray,
+        effector: str | int,
+        point: Sequence[float] | None = None,
+        active: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Geometric Jacobian (6, nv) of a point on `effector`, world frame.
+
+        Rows 0-2 map dq to the point's linear velocity, rows 3-5 to the frame's angular
+        velocity. For a rotation DOF the column is [a' x (e - r'); a'], for a translation DOF
+        [a'; 0], with a' the world axis, r' a point on it and e the world point.
+
+        Args:
+            q: (nq,) configuration.
+            effector: frame name (or index).
+            point: (3,) point in the effector's local frame; default its origin.
+            active: optional (nv,) bool mask; columns of inactive (frozen) DOFs are zero.
+
+        Raises:
+            InputError: unknown effector, or q/point/active of the wrong shape or not finite.
+        """
+        q_arr = self.check_config(q)
+        frame = self.frame_index(effector)
+        world, col_axis, col_point = self._kinematics(q_arr, columns=True)
+        p_world = world[frame, :3, 3].copy()
+        if point is not None:
+            local = np.asarray(point, dtype=float)
+            if local.shape != (3,) or not np.isfinite(local).all():
+                raise InputError(f"point must be a finite 3-vector, got {local!r}")
+            p_world = world[frame, :3, :3] @ local + p_world
+        out = np.empty((6, self.dof_count))
+        kin.jacobian(self._joint_int, self._col_int, self._col_mult, col_axis, col_point, frame,
+                     p_world, out)
+        if active is not None:
+            mask = np.asarray(active, dtype=bool)
+            if mask.shape != (self.dof_count,):
+                raise InputError(f"active must have shape ({self.dof_count},), got {mask.shape}")
+            out[:, ~mask] = 0.0
+        return out
+
+    def integrate(self, q: Sequence[float] | np.ndarray,
+                  dq: Sequence[float] | np.ndarray) -> np.ndarray:
+        """q "+" dq (nq,): scalar coordinates add, quaternions turn by exp of a body rotation."""
+        q_arr = self.check_config(q)
+        out = np.empty(self.config_size)
+        kin.integrate(q_arr, self._check_tangent(dq, "dq"), self._scalar_q, self._scalar_v,
+                      self._quat_q, self._quat_v, out)
+        return out
+
+    def difference(self, q1: Sequence[float] | np.ndarray,
+                   q0: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The tangent step dq (nv,) with ``integrate(q0, dq) == q1``."""
+        out = np.empty(self.dof_count)
+        kin.difference(self.check_config(q1, "q1"), self.check_config(q0, "q0"), self._scalar_q,
+                       self._scalar_v, self._quat_q, self._quat_v, out)
+        return out
+
+    # ----------------------------------------------------------------- configurations
+    def clamp(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
+        """`q` with scalar coordinates clipped to the limits and quaternions normalised."""
+        out = np.clip(self.check_config(q), self.lower, self.upper)
+        for qi in self._quat_q:
+            out[qi:qi + 4] /= np.linalg.norm(out[qi:qi + 4])
+        return out
+
+    def within_limits(self, q: Sequence[float] | np.ndarray, tol: float = 0.0) -> bool:
+        """True when every coordinate of `q` is within [lower - tol, upper + tol]."""
+        arr = self.check_config(q)
+        return bool(np.all(arr >= self.lower - tol) and np.all(arr <= self.upper + tol))
+
+    def rest_pose(self) -> np.ndarray:
+        """The rest ("comfortable default") configuration (nq,), clamped to the limits."""
+        return self.clamp(self._rest)
+
+    def neutral(self) -> np.ndarray:
+        """Zero for scalar coordinates, identity for quaternions, clamped to the limits."""
+        out = np.zeros(self.config_size)
+        out[self._quat_q] = 1.0
+        return self.clamp(out)
+
+    def random_configuration(self, seed: int | np.random.Generator | None = None) -> np.ndarray:
+        """A random q within limits (nq,), repeatable for a given `seed`.
+
+        Scalar coordinates are uniform within their limits; where a limit is infinite a
+        rotation is drawn from [-pi, pi] and a translation from [-1, 1] (clipped to the
+        finite side). Quaternions are uniform over rotations.
+        """
+        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        span = np.where(self._rotational_coords(), np.pi, 1.0)
+        lo = np.where(np.isfinite(self.lower), self.lower, np.minimum(-span, self.upper))
+        hi = np.where(np.isfinite(self.upper), self.upper, np.maximum(span, self.lower))
+        lo = np.where(np.isfinite(self.lower) | ~np.isfinite(self.upper), lo, self.upper - span)
+        hi = np.where(np.isfinite(self.upper) | ~np.isfinite(self.lower), hi, self.lower + span)
+        out = rng.uniform(lo, hi)
+        for qi in self._quat_q:
+            quat = rng.normal(size=4)
+            out[qi:qi + 4] = quat / np.linalg.norm(quat)
+        return out
+
+    def _rotational_coords(self) -> np.ndarray:
+        """(nq,) True for coordinates that are angles."""
+        flags = np.zeros(self.config_size, dtype=bool)
+        flags[self._scalar_q] = self.rotational[self._scalar_v]
+        return flags
+
+    # ----------------------------------------------------------------- sub-chains
+    def ancestors(self, frame: str | int) -> list[int]:
+        """Indices of `frame` and its ancestors, from the frame up to its root."""
+        j = self.frame_index(frame, "frame")
+        out = []
+        while j >= 0:
+            out.append(j)
+            j = self.nodes[j].parent
+        return out
+
+    def active_dofs(
+        self,
+        tip: str | int | None = None,
+        base: str | int | None = None,
+        frozen: Iterable[str] = (),
+    ) -> np.ndarray:
+        """Bool mask (nv,) of the DOFs a solve may move.
+
+        Args:
+            tip: keep only DOFs that move this frame (its chain to the root or to `base`).
+            base: with `tip`, drop DOFs at and above this frame: the chain base -> tip.
+            frozen: frame names whose joints are held fixed.
+
+        Raises:
+            InputError: unknown frame names, or `base` not an ancestor of `tip`.
+        """
+        mask = np.ones(self.dof_count, dtype=bool)
+        owner = self._dof_owner()
+        if tip is not None:
+            chain = self.ancestors(tip)
+            if base is not None:
+                b = self.frame_index(base, "base")
+                if b not in chain:
+                    raise InputError(f"base {self.joint_names[b]!r} is not an ancestor of the tip")
+                chain = chain[:chain.index(b)]
+            keep = np.zeros(len(self.nodes), dtype=bool)
+            keep[chain] = True
+            mask &= keep[owner]
+        elif base is not None:
+            raise InputError("base needs a tip")
+        for name in frozen:
+            mask[owner == self.frame_index(name, "frozen")] = False
+        return mask
+
+    def _dof_owner(self) -> np.ndarray:
+        """(nv,) index of the frame whose joint owns each DOF."""
+        owner = np.empty(self.dof_count, dtype=np.int64)
+        v = 0
+        for j, node in enumerate(self.nodes):
+            owner[v:v + node.joint.nv] = j
+            v += node.joint.nv
+        return owner
+
+    # ----------------------------------------------------------------- display
+    def summary(self) -> str:
+        """A human-readable table of frames, joint types, DOFs and limits."""
+        lines = [f"model {self.name}: {len(self.nodes)} frames, {self.dof_count} DOFs, "
+                 f"config size {self.config_size}"]
+        v = 0
+        for node in self.nodes:
+            parent = self.nodes[node.parent].name if node.parent >= 0 else "-"
+            lines.append(f"  {node.name:<24} {type(node.joint).__name__:<12} parent {parent}")
+            for _ in range(node.joint.nv):
+                name = self.dof_names[v]
+                limits = ""
+                if node.joint.nq == node.joint.nv:
+                    qi = self._v_to_q(v)
+                    limits = f"[{self.lower[qi]:.4g}, {self.upper[qi]:.4g}]"
+                lines.append(f"      dof {name:<28} {limits}")
+                v += 1
+        return "\n".join(lines)
+
+    def _v_to_q(self, v: int) -> int:
+        """Coordinate index of scalar DOF `v`."""
+        return int(self._scalar_q[np.nonzero(self._scalar_v == v)[0][0]])
+
+    def __repr__(self) -> str:
+        return (f"Model({self.name!r}, frames={len(self.nodes)}, dof_count={self.dof_count}, "
+                f"config_size={self.config_size})")
