@@ -3,7 +3,10 @@
 The public contract is re-exported here; see ``DESIGN.md`` of the project.
 """
 
+from . import geometry
 from .errors import FormatError, IKError, InputError, ModelError
+from .goals import Aim, Distance, Goal, Orientation, Pose, Position
+from .io import load, load_skel, save_skel
 from .joints import (
     Ball,
     Custom,
@@ -17,10 +20,24 @@ from .joints import (
     Translation3,
 )
 from .model import Model, ModelBuilder, Node
+from .solvers import Options, Result, solve
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "geometry",
+    "load",
+    "load_skel",
+    "save_skel",
+    "Aim",
+    "Distance",
+    "Goal",
+    "Options",
+    "Orientation",
+    "Pose",
+    "Position",
+    "Result",
+    "solve",
     "Ball",
     "Custom",
     "FormatError",

@@ -8,6 +8,7 @@ constant transform from the parent frame and ``M(q)`` is the joint's motion.
 from __future__ import annotations
 
 import difflib
+import functools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -399,7 +400,7 @@ class Model:
 
     def integrate(self, q: Sequence[float] | np.ndarray,
                   dq: Sequence[float] | np.ndarray) -> np.ndarray:
-        """q "+" dq (nq,): scalar coordinates add, quaternions turn by exp of a body rotation."""
+        """Q "+" dq (nq,): scalar coordinates add, quaternions turn by exp of a body rotation."""
         q_arr = self.check_config(q)
         out = np.empty(self.config_size)
         kin.integrate(q_arr, self._check_tangent(dq, "dq"), self._scalar_q, self._scalar_v,
@@ -445,16 +446,34 @@ class Model:
         finite side). Quaternions are uniform over rotations.
         """
         rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-        span = np.where(self._rotational_coords(), np.pi, 1.0)
-        lo = np.where(np.isfinite(self.lower), self.lower, np.minimum(-span, self.upper))
-        hi = np.where(np.isfinite(self.upper), self.upper, np.maximum(span, self.lower))
-        lo = np.where(np.isfinite(self.lower) | ~np.isfinite(self.upper), lo, self.upper - span)
-        hi = np.where(np.isfinite(self.upper) | ~np.isfinite(self.lower), hi, self.lower + span)
+        lo, hi = self._sample_range
         out = rng.uniform(lo, hi)
         for qi in self._quat_q:
             quat = rng.normal(size=4)
             out[qi:qi + 4] = quat / np.linalg.norm(quat)
         return out
+
+    @functools.cached_property
+    def _sample_range(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.sample_range()
+
+    def sample_range(self) -> tuple[np.ndarray, np.ndarray]:
+        """(nq,) low and high bounds random configurations are drawn from (see above)."""
+        span = np.where(self._rotational_coords(), np.pi, 1.0)
+        lo = np.where(np.isfinite(self.lower), self.lower, np.minimum(-span, self.upper))
+        hi = np.where(np.isfinite(self.upper), self.upper, np.maximum(span, self.lower))
+        lo = np.where(np.isfinite(self.lower) | ~np.isfinite(self.upper), lo, self.upper - span)
+        hi = np.where(np.isfinite(self.upper) | ~np.isfinite(self.lower), hi, self.lower + span)
+        return lo, hi
+
+    @functools.cached_property
+    def characteristic_length(self) -> float:
+        """Longest root-to-frame path length [model units]; scales default damping and steps."""
+        depth = np.zeros(len(self.nodes))
+        for i, node in enumerate(self.nodes):
+            step = float(np.linalg.norm(node.origin[:3, 3]))
+            depth[i] = step + (depth[node.parent] if node.parent >= 0 else 0.0)
+        return float(depth.max()) if depth.max() > 0 else 1.0
 
     def _rotational_coords(self) -> np.ndarray:
         """(nq,) True for coordinates that are angles."""
@@ -489,7 +508,7 @@ class Model:
             InputError: unknown frame names, or `base` not an ancestor of `tip`.
         """
         mask = np.ones(self.dof_count, dtype=bool)
-        owner = self._dof_owner()
+        owner = self._dof_owner
         if tip is not None:
             chain = self.ancestors(tip)
             if base is not None:
@@ -506,6 +525,7 @@ class Model:
             mask[owner == self.frame_index(name, "frozen")] = False
         return mask
 
+    @functools.cached_property
     def _dof_owner(self) -> np.ndarray:
         """(nv,) index of the frame whose joint owns each DOF."""
         owner = np.empty(self.dof_count, dtype=np.int64)

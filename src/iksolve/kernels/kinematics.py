@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..joints import CUSTOM, QUATERNION, ROTATION, TRANSLATION
+from ..joints import QUATERNION, ROTATION, TRANSLATION
 from .rotation import quat_from_rotvec, quat_multiply, quat_to_matrix, rotvec_from_quat
 
 
@@ -52,7 +52,7 @@ def _rotate_right(frame: np.ndarray, axis: np.ndarray, angle: float) -> None:
 
 @njit(cache=True, inline="always")
 def _multiply_right(frame: np.ndarray, m: np.ndarray) -> None:
-    """frame <- frame @ m for rigid 4x4 transforms, in place (bottom row kept 0 0 0 1)."""
+    """Frame <- frame @ m for rigid 4x4 transforms, in place (bottom row kept 0 0 0 1)."""
     for i in range(3):
         a0, a1, a2, a3 = frame[i, 0], frame[i, 1], frame[i, 2], frame[i, 3]
         for k in range(4):
@@ -223,7 +223,7 @@ def integrate(
     quat_v: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """out = q "+" dv: scalars add, quaternions compose with exp of a body-frame rotation."""
+    """Out = q "+" dv: scalars add, quaternions compose with exp of a body-frame rotation."""
     out[:] = q
     for i in range(scalar_q.shape[0]):
         out[scalar_q[i]] += dv[scalar_v[i]]
@@ -246,7 +246,7 @@ def difference(
     quat_v: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """out = q1 "-" q0: integrate(q0, out) equals q1 (quaternions up to sign)."""
+    """Out = q1 "-" q0: integrate(q0, out) equals q1 (quaternions up to sign)."""
     for i in range(scalar_q.shape[0]):
         out[scalar_v[i]] = q1[scalar_q[i]] - q0[scalar_q[i]]
     conj = np.empty(4)

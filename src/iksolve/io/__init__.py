@@ -1,0 +1,87 @@
+"""Reading and writing skeleton files, and the skeletons shipped with iksolve.
+
+`load` picks the reader by file extension; `builtin_path` finds a shipped skeleton::
+
+    model = load(builtin_path("humanoid"))
+"""
+
+from __future__ import annotations
+
+import difflib
+import inspect
+import os
+from collections.abc import Callable
+from importlib.resources import files
+from pathlib import Path
+
+from ..errors import FormatError, InputError
+from ..model import Model
+from .skel import SkelWarning, load_skel, read_skel, save_skel, write_skel
+
+_READERS: dict[str, Callable[..., Model]] = {".skel": load_skel}
+_PLANNED = (".bvh", ".urdf")
+
+__all__ = [
+    "SkelWarning",
+    "builtin_names",
+    "builtin_path",
+    "load",
+    "load_skel",
+    "read_skel",
+    "save_skel",
+    "write_skel",
+]
+
+
+def load(path: str | os.PathLike[str], **options: object) -> Model:
+    """Read a model file, choosing the reader by extension (case-insensitive).
+
+    Args:
+        path: the file; ``.skel`` is supported.
+        **options: keyword options of the chosen reader (``.skel`` takes none).
+
+    Raises:
+        FormatError: unknown or not yet supported extension, a missing or unreadable file,
+            or a malformed one.
+        InputError: an option the reader does not take.
+    """
+    extension = Path(path).suffix.lower()
+    if extension in _PLANNED:
+        raise FormatError(f"the {extension} reader is not available yet", path)
+    reader = _READERS.get(extension)
+    if reader is None:
+        raise FormatError(f"unknown file type {extension or '(no extension)'!r}; supported: "
+                          f"{', '.join(_READERS)}", path)
+    try:
+        inspect.signature(reader).bind(path, **options)
+    except TypeError as err:
+        raise InputError(f"options {sorted(options)} are not accepted for {extension} files: "
+                         f"{err}") from err
+    return reader(path, **options)
+
+
+def _data_files() -> dict[str, Path]:
+    """The shipped model files by name (file stem)."""
+    folder = files("iksolve") / "data"
+    return {Path(entry.name).stem: Path(str(entry)) for entry in folder.iterdir()
+            if Path(entry.name).suffix in _READERS}
+
+
+def builtin_names() -> tuple[str, ...]:
+    """Names of the models shipped in the package's ``data/`` folder, sorted."""
+    return tuple(sorted(_data_files()))
+
+
+def builtin_path(name: str) -> Path:
+    """The file of the shipped model `name` (e.g. ``"humanoid"``), for `load`.
+
+    Raises:
+        InputError: no shipped model has that name.
+    """
+    found = _data_files()
+    if name not in found:
+        best = difflib.get_close_matches(str(name), list(found), n=1)
+        hint = f" (did you mean {best[0]!r}?)" if best else ""
+        raise InputError(f"unknown built-in model {name!r}{hint}; available: "
+                         f"{', '.join(sorted(found))}")
+    return found[name]

@@ -1,0 +1,430 @@
+"""Reader and writer of CSE169 ``.skel`` skeletons: a tree of 3-DOF ball joints.
+
+A file holds exactly one root ``balljoint NAME { ... }``; each joint lists, in any order,
+``offset x y z`` (pivot in the parent frame), ``boxmin``/``boxmax x y z`` (bone box corners,
+local frame), ``rotxlimit``/``rotylimit``/``rotzlimit lo hi`` (radians), ``pose x y z``
+(rest angles, radians) and nested ``balljoint`` children. Each joint becomes a
+``Ball("xyz")`` frame, so its local transform is ``T(offset) · Rz · Ry · Rx``.
+
+Reader conventions:
+    * Any whitespace separates tokens, and ``{``/``}`` are split off words glued to them.
+    * Line numbers count ``\\n``; a run of ``\\r`` directly before ``\\n`` adds nothing (CRLF
+      and CR CR LF end one line), any other ``\\r`` ends a line (old Mac files).
+    * Missing items take the course defaults: offset 0, box +-0.1, no limits (-inf/inf),
+      pose 0. Poses are kept as written; ``Model.rest_pose()`` clamps them to the limits.
+    * Repeated names get ``#2``, ``#3``... in file order (never a name used in the file).
+    * An unknown keyword is skipped with the rest of its line (braces on that line are
+      kept) and reported with a `SkelWarning`.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import secrets
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import FormatError, InputError, ModelError
+from ..joints import Ball
+from ..model import Model, ModelBuilder, Node
+
+MAX_CHARS = 16 * 2**20
+"""Largest file (bytes) or text (characters) the reader accepts."""
+MAX_JOINTS = 10_000
+"""Most joints the reader accepts in one file."""
+MAX_WARNINGS = 20
+"""Unknown keywords reported one by one; the rest are counted in one last warning."""
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_VECTORS = ("offset", "boxmin", "boxmax", "pose")
+_LIMITS = {"rotxlimit": 0, "rotylimit": 1, "rotzlimit": 2}
+_BRACES = ("{", "}")
+
+
+class SkelWarning(UserWarning):
+    """Something in a ``.skel`` file was skipped (an unknown keyword)."""
+
+
+class _Token(NamedTuple):
+    """One word of the file and the 1-based line it is on."""
+
+    text: str
+    line: int
+
+
+@dataclass
+class _Joint:
+    """A ``balljoint`` as read, before it becomes a model frame (lengths in scene units)."""
+
+    name: str
+    line: int
+    parent: int
+    offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    boxmin: list[float] = field(default_factory=lambda: [-0.1, -0.1, -0.1])
+    boxmax: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.1])
+    lower: list[float] = field(default_factory=lambda: [-np.inf] * 3)
+    upper: list[float] = field(default_factory=lambda: [np.inf] * 3)
+    pose: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+def _lines(text: str) -> list[str]:
+    """`text` split into lines: at ``\n`` (with any ``\r`` run before it) and at other ``\r``."""
+    lines = text.split("\n")
+    if "\r" in text:
+        lines = [part for line in lines for part in line.rstrip("\r").split("\r")]
+    return lines
+
+
+def _lex(text: str) -> Iterator[_Token]:
+    """The tokens of `text` with their line numbers, in order; braces are tokens of their own."""
+    if "{" in text or "}" in text:
+        text = text.replace("{", " { ").replace("}", " } ")
+    for number, line in enumerate(_lines(text), 1):
+        for word in line.split():
+            yield _Token(word, number)
+
+
+class _Tokens:
+    """A token stream with one token of look-ahead."""
+
+    def __init__(self, text: str, path: str | None):
+        self._iter = _lex(text)
+        self._ahead: _Token | None = None
+        self.path = path
+        self.last_line = 1
+        self.skipped = 0
+
+    def peek(self) -> _Token | None:
+        """The next token without consuming it, or None at the end of the file."""
+        if self._ahead is None:
+            self._ahead = next(self._iter, None)
+        return self._ahead
+
+    def next(self) -> _Token | None:
+        """Consume and return the next token, or None at the end of the file."""
+        token = self.peek()
+        self._ahead = None
+        if token is not None:
+            self.last_line = token.line
+        return token
+
+    def error(self, reason: str, line: int | None) -> FormatError:
+        """A FormatError at `line` of this file."""
+        return FormatError(reason, self.path, line)
+
+    def skip_line(self, keyword: _Token) -> None:
+        """Skip the rest of `keyword`'s line (but no brace); warn for the first few skipped."""
+        self.skipped += 1
+        if self.skipped <= MAX_WARNINGS:
+            where = self.path or "<text>"
+            warnings.warn(f"{where}:{keyword.line}: unknown keyword {keyword.text!r} skipped",
+                          SkelWarning, stacklevel=2)
+        while (token := self.peek()) is not None and token.line == keyword.line and \
+                token.text not in _BRACES:
+            self.next()
+
+    def numbers(self, keyword: _Token, count: int) -> list[float]:
+        """The `count` finite numbers after `keyword`.
+
+        Raises:
+            FormatError: the file ends, or a token is not a finite decimal number.
+        """
+        values = []
+        for _ in range(count):
+            token = self.next()
+            if token is None:
+                raise self.error(f"{keyword.text} needs {count} numbers, but the file ends",
+                                 keyword.line)
+            if not _NUMBER.fullmatch(token.text):
+                raise self.error(f"{keyword.text}: expected a number, got {token.text!r}",
+                                 token.line)
+            value = float(token.text)
+            if not np.isfinite(value):
+                raise self.error(f"{keyword.text}: number {token.text} is out of range",
+                                 token.line)
+            values.append(value)
+        return values
+
+
+    def warn_skipped(self) -> None:
+        """One warning for the unknown keywords skipped beyond the first `MAX_WARNINGS`."""
+        if self.skipped > MAX_WARNINGS:
+            warnings.warn(f"{self.path or '<text>'}: {self.skipped - MAX_WARNINGS} more unknown "
+                          "keywords skipped", SkelWarning, stacklevel=2)
+
+
+def _open_joint(tokens: _Tokens, keyword: _Token, joints: list[_Joint],
+                open_joints: list[int]) -> None:
+    """Read ``NAME {`` after a ``balljoint`` keyword; the joint becomes the innermost open one.
+
+    Raises:
+        FormatError: the name or the opening brace is missing, or too many joints.
+    """
+    if len(joints) == MAX_JOINTS:
+        raise tokens.error(f"more than {MAX_JOINTS} joints", keyword.line)
+    name = tokens.next()
+    if name is None or name.text in _BRACES:
+        got = "the end of the file" if name is None else repr(name.text)
+        raise tokens.error(f"balljoint needs a name, got {got}",
+                           keyword.line if name is None else name.line)
+    brace = tokens.next()
+    if brace is None or brace.text != "{":
+        got = "the end of the file" if brace is None else repr(brace.text)
+        raise tokens.error(f"expected '{{' after 'balljoint {name.text}', got {got}",
+                           name.line if brace is None else brace.line)
+    joints.append(_Joint(name.text, keyword.line, open_joints[-1] if open_joints else -1))
+    open_joints.append(len(joints) - 1)
+
+
+def _read_item(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
+    """Read one ``offset``/``box``/``limit``/``pose`` item (or skip an unknown one) into `joint`.
+
+    Raises:
+        FormatError: bad numbers, a limit with lower > upper, or a stray ``{``.
+    """
+    text = keyword.text
+    if text in _VECTORS:
+        setattr(joint, text, tokens.numbers(keyword, 3))
+    elif text in _LIMITS:
+        lower, upper = tokens.numbers(keyword, 2)
+        if lower > upper:
+            raise tokens.error(f"{text} has lower > upper: {lower} > {upper}", keyword.line)
+        axis = _LIMITS[text]
+        joint.lower[axis], joint.upper[axis] = lower, upper
+    elif text == "{":
+        raise tokens.error(f"unexpected '{{' in balljoint {joint.name!r}", keyword.line)
+    else:
+        tokens.skip_line(keyword)
+
+
+def _parse(tokens: _Tokens) -> list[_Joint]:
+    """All joints of the file in depth-first pre-order (file order), parents as indices.
+
+    Raises:
+        FormatError: any violation of the grammar (see `read_skel`).
+    """
+    joints: list[_Joint] = []
+    open_joints: list[int] = []
+    while (token := tokens.next()) is not None:
+        if open_joints:
+            joint = joints[open_joints[-1]]
+            if token.text == "}":
+                open_joints.pop()
+            elif token.text == "balljoint":
+                _open_joint(tokens, token, joints, open_joints)
+            else:
+                _read_item(tokens, token, joint)
+        elif token.text == "balljoint":
+            if joints:
+                raise tokens.error("a second root balljoint: a .skel file holds one tree",
+                                   token.line)
+            _open_joint(tokens, token, joints, open_joints)
+        elif joints or token.text in _BRACES:
+            where = "after the root joint" if joints else "before the root balljoint"
+            raise tokens.error(f"unexpected {token.text!r} {where}", token.line)
+        else:
+            tokens.skip_line(token)
+    if open_joints:
+        joint = joints[open_joints[-1]]
+        raise tokens.error(f"balljoint {joint.name!r} is not closed: missing '}}' before the "
+                           f"end of the file (line {tokens.last_line})", joint.line)
+    if not joints:
+        raise tokens.error("no balljoint: the file is empty", None)
+    tokens.warn_skipped()
+    return joints
+
+
+def _unique_names(joints: list[_Joint]) -> list[str]:
+    """Joint names made unique: repeats become ``NAME#2``, ``NAME#3``... in file order."""
+    taken = {joint.name for joint in joints}
+    used: set[str] = set()
+    last_suffix: dict[str, int] = {}
+    names = []
+    for joint in joints:
+        name = joint.name
+        if name in used:
+            suffix = last_suffix.get(name, 1) + 1
+            while f"{name}#{suffix}" in taken or f"{name}#{suffix}" in used:
+                suffix += 1
+            last_suffix[name] = suffix
+            name = f"{name}#{suffix}"
+        used.add(name)
+        names.append(name)
+    return names
+
+
+def _build(joints: list[_Joint], name: str, path: str | None) -> Model:
+    """The model of the parsed joints.
+
+    Raises:
+        FormatError: the builder rejects a joint (reported at that joint's line).
+    """
+    builder = ModelBuilder(name)
+    names = _unique_names(joints)
+    for joint, unique in zip(joints, names, strict=True):
+        try:
+            builder.add(unique, Ball("xyz", lower=joint.lower, upper=joint.upper,
+                                     rest=joint.pose),
+                        parent=None if joint.parent < 0 else names[joint.parent],
+                        offset=joint.offset, box=np.array([joint.boxmin, joint.boxmax]))
+        except ModelError as err:
+            raise FormatError(f"balljoint {joint.name!r}: {err}", path, joint.line) from err
+    return builder.build()
+
+
+def read_skel(text: str, path: str | None = None) -> Model:
+    """Parse ``.skel`` text into a model of ``Ball("xyz")`` joints.
+
+    Args:
+        text: the file contents.
+        path: file name used in messages and, by its stem, as the model name
+            (default name ``"skel"``).
+
+    Returns:
+        The model, frames in file order (depth-first), 3 DOFs ``NAME.x/.y/.z`` per joint.
+
+    Raises:
+        InputError: `text` is not a string.
+        FormatError: empty text, text over `MAX_CHARS`, a missing or extra brace, a token
+            that is not a finite number where one is needed, numbers missing at the end, a
+            limit with lower > upper, a second root, or tokens after the root.
+    """
+    if not isinstance(text, str):
+        raise InputError(f"text must be a str, got {type(text).__name__}")
+    if len(text) > MAX_CHARS:
+        raise FormatError(f"text longer than {MAX_CHARS} characters", path)
+    joints = _parse(_Tokens(text, path))
+    return _build(joints, Path(path).stem if path else "skel", path)
+
+
+def _read_text(path: Path) -> str:
+    """The UTF-8 text of a file of at most `MAX_CHARS` bytes.
+
+    Raises:
+        FormatError: the file cannot be read, is too large, or is not UTF-8 text.
+    """
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_CHARS + 1)
+    except FileNotFoundError as err:
+        raise FormatError("no such file", path) from err
+    except OSError as err:
+        raise FormatError(f"cannot read file: {err.strerror or err}", path) from err
+    if len(data) > MAX_CHARS:
+        raise FormatError(f"file larger than {MAX_CHARS} bytes", path)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        raise FormatError("not UTF-8 text", path, line) from err
+
+
+def load_skel(path: str | os.PathLike[str]) -> Model:
+    """Read a ``.skel`` file; the model is named after the file stem.
+
+    Raises:
+        FormatError: the file is missing, unreadable or malformed (see `read_skel`).
+    """
+    return read_skel(_read_text(Path(path)), os.fspath(path))
+
+
+def _numbers(values: np.ndarray) -> str:
+    """Floats separated by spaces, each written so that it reads back exactly."""
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _check_node(node: Node) -> None:
+    """Raise ModelError if `node` cannot be written as a ``.skel`` balljoint."""
+    joint = node.joint
+    if not isinstance(joint, Ball) or joint.order != "xyz" or joint.intrinsic:
+        what = type(joint).__name__
+        if isinstance(joint, Ball):
+            what += f"(order={joint.order!r}, intrinsic={joint.intrinsic})"
+        raise ModelError(f"frame {node.name!r}: .skel holds only Ball('xyz') joints with "
+                         f"intrinsic=False, got {what}")
+    if not node.name or any(c.isspace() or c in "{}" for c in node.name):
+        raise ModelError(f"frame {node.name!r}: a .skel name must be non-empty, without "
+                         "whitespace or braces")
+    if not np.array_equal(node.origin[:3, :3], np.eye(3)):
+        raise ModelError(f"frame {node.name!r}: origin rotation is not the identity; "
+                         ".skel stores offsets only")
+    for axis, lower, upper in zip("xyz", joint.lower, joint.upper, strict=True):
+        free = lower == -np.inf and upper == np.inf
+        if not (free or (np.isfinite(lower) and np.isfinite(upper))):
+            raise ModelError(f"frame {node.name!r}: rot{axis}limit [{lower}, {upper}] is "
+                             "half-open; .skel limits are finite or absent")
+
+
+def _joint_lines(node: Node, depth: int) -> list[str]:
+    """The opening line and the items of one balljoint, indented by `depth` tabs."""
+    pad = "\t" * depth
+    lines = [f"{pad}balljoint {node.name} {{",
+             f"{pad}\toffset {_numbers(node.origin[:3, 3])}"]
+    if node.box is not None:
+        lines += [f"{pad}\tboxmin {_numbers(node.box[0])}",
+                  f"{pad}\tboxmax {_numbers(node.box[1])}"]
+    joint = node.joint
+    for axis, lower, upper in zip("xyz", joint.lower, joint.upper, strict=True):
+        if np.isfinite(lower):
+            lines.append(f"{pad}\trot{axis}limit {_numbers(np.array([lower, upper]))}")
+    lines.append(f"{pad}\tpose {_numbers(joint.rest)}")
+    return lines
+
+
+def write_skel(model: Model) -> str:
+    """The ``.skel`` text of a model of ``Ball("xyz")`` joints (tab-indented, LF endings).
+
+    Numbers are written with ``repr`` so that `read_skel` gives back the same floats. Limits
+    are written only where finite, boxes only where the node has one, the pose is the
+    joint's unclamped ``rest``. Stiffness and joint DOF-name overrides are not stored.
+
+    Raises:
+        ModelError: the model does not have exactly one root, or a frame is not a
+            ``Ball("xyz", intrinsic=False)``, has a rotated origin, a half-open limit, or a
+            name with whitespace or braces.
+    """
+    roots = [i for i, node in enumerate(model.nodes) if node.parent < 0]
+    if len(roots) != 1:
+        raise ModelError(f"model {model.name!r} has {len(roots)} roots; .skel holds one tree")
+    children: list[list[int]] = [[] for _ in model.nodes]
+    for i, node in enumerate(model.nodes):
+        _check_node(node)
+        if node.parent >= 0:
+            children[node.parent].append(i)
+    lines: list[str] = []
+    stack = [(roots[0], 0, True)]
+    while stack:
+        index, depth, opening = stack.pop()
+        if not opening:
+            lines.append("\t" * depth + "}")
+            continue
+        lines += _joint_lines(model.nodes[index], depth)
+        stack.append((index, depth, False))
+        stack += [(child, depth + 1, True) for child in reversed(children[index])]
+    return "\n".join(lines) + "\n"
+
+
+def save_skel(path: str | os.PathLike[str], model: Model) -> None:
+    """Write `model` to a ``.skel`` file atomically (via a temporary file and `os.replace`).
+
+    Raises:
+        ModelError: the model cannot be written as ``.skel`` (see `write_skel`); nothing is
+            written then.
+        OSError: the file cannot be written; an existing file is left as it was.
+    """
+    text = write_skel(model)
+    target = Path(path)
+    temporary = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+    try:
+        with open(temporary, "x", encoding="utf-8", newline="\n") as handle:
+            handle.write(text)
+        os.replace(temporary, target)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise

@@ -1,0 +1,143 @@
+"""Compiled step rules: given the stacked Jacobian J (m, n) and residual e (m,), a step dq (n,).
+
+Each solves J dq ~ e in its own way (Buss 2004, "Introduction to inverse kinematics with
+Jacobian transpose, pseudoinverse and damped least squares methods"; Buss & Kim 2005 for
+SDLS). Columns of J are already scaled by stiffness and zeroed for frozen DOFs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+INVERSE, PINV, TRANSPOSE, DLS, SDLS, LM, CG = 0, 1, 2, 3, 4, 5, 6
+_SINGULAR = 1e-12
+
+
+@njit(cache=True)
+def svd_solve(jac: np.ndarray, e: np.ndarray, cut: float) -> np.ndarray:
+    """Pseudo-inverse step sum over s_i > cut * s_max of (u_i . e / s_i) v_i."""
+    u, s, vt = np.linalg.svd(jac, full_matrices=False)
+    out = np.zeros(jac.shape[1])
+    if s.shape[0] == 0 or s[0] <= 0.0:
+        return out
+    for i in range(s.shape[0]):
+        if s[i] > cut * s[0]:
+            out += (u[:, i] @ e) / s[i] * vt[i]
+    return out
+
+
+@njit(cache=True)
+def inverse_step(jac: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, bool]:
+    """J^-1 e for a square J; when J is singular, the pseudo-inverse step and True."""
+    u, s, vt = np.linalg.svd(jac)
+    if s.shape[0] == 0 or s[-1] <= _SINGULAR * max(s[0], 1e-300):
+        return svd_solve(jac, e, _SINGULAR), True
+    return np.linalg.solve(jac, e), False
+
+
+@njit(cache=True)
+def transpose_step(jac: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """Alpha J^T e with the optimal alpha = <e, J J^T e> / |J J^T e|^2."""
+    grad = jac.T @ e
+    jg = jac @ grad
+    denom = jg @ jg
+    if denom <= 1e-300:
+        return np.zeros(jac.shape[1])
+    return (e @ jg) / denom * grad
+
+
+@njit(cache=True)
+def damped_step(jac: np.ndarray, e: np.ndarray, damping_sq: float) -> np.ndarray:
+    """J^T (J J^T + damping_sq I)^-1 e: damped least squares (also LM's step)."""
+    m = jac.shape[0]
+    a = jac @ jac.T
+    for i in range(m):
+        a[i, i] += damping_sq
+    if damping_sq <= 0.0:
+        return svd_solve(jac, e, _SINGULAR)
+    return jac.T @ np.linalg.solve(a, e)
+
+
+@njit(cache=True)
+def cg_step(jac: np.ndarray, e: np.ndarray, iterations: int) -> np.ndarray:
+    """CGLS: conjugate gradient on the normal equations J^T J x = J^T e, `iterations` steps."""
+    n = jac.shape[1]
+    x = np.zeros(n)
+    r = e.copy()
+    s = jac.T @ r
+    p = s.copy()
+    gamma = s @ s
+    for _ in range(iterations):
+        if gamma <= 1e-300:
+            break
+        qv = jac @ p
+        denom = qv @ qv
+        if denom <= 1e-300:
+            break
+        alpha = gamma / denom
+        x += alpha * p
+        r -= alpha * qv
+        s = jac.T @ r
+        new_gamma = s @ s
+        p = s + (new_gamma / gamma) * p
+        gamma = new_gamma
+    return x
+
+
+@njit(cache=True)
+def _clamp_max_abs(v: np.ndarray, limit: float) -> None:
+    """Scale v in place so that max |v_i| <= limit."""
+    peak = np.max(np.abs(v)) if v.shape[0] else 0.0
+    if peak > limit:
+        v *= limit / peak
+
+
+@njit(cache=True)
+def sdls_step(jac: np.ndarray, e: np.ndarray, blocks: np.ndarray, gamma_max: float) -> np.ndarray:
+    """Selectively damped least squares (Buss & Kim 2005).
+
+    Args:
+        jac: (m, n) Jacobian; e: (m,) residual.
+        blocks: (nb + 1,) row starts of the per-effector blocks (3 rows each, 1 for distances).
+        gamma_max: largest joint change per step [rad], pi/4 in the paper.
+    """
+    m, n = jac.shape
+    u, s, vt = np.linalg.svd(jac, full_matrices=False)
+    rho = np.zeros((blocks.shape[0] - 1, n))  # |J_block,j|
+    for b in range(blocks.shape[0] - 1):
+        for j in range(n):
+            acc = 0.0
+            for r in range(blocks[b], blocks[b + 1]):
+                acc += jac[r, j] ** 2
+            rho[b, j] = np.sqrt(acc)
+    rho_sum = rho.sum(axis=0)
+    out = np.zeros(n)
+    if s.shape[0] == 0 or s[0] <= 0.0:
+        return out
+    for i in range(s.shape[0]):
+        if s[i] <= _SINGULAR * s[0]:
+            continue
+        alpha = u[:, i] @ e
+        n_i = 0.0
+        for b in range(blocks.shape[0] - 1):
+            acc = 0.0
+            for r in range(blocks[b], blocks[b + 1]):
+                acc += u[r, i] ** 2
+            n_i += np.sqrt(acc)
+        m_i = 0.0
+        for j in range(n):
+            m_i += abs(vt[i, j]) * rho_sum[j]
+        m_i /= s[i]
+        gamma = gamma_max * min(1.0, n_i / m_i) if m_i > 0.0 else gamma_max
+        phi = (alpha / s[i]) * vt[i]
+        _clamp_max_abs(phi, gamma)
+        out += phi
+    _clamp_max_abs(out, gamma_max)
+    return out
+
+
+@njit(cache=True)
+def null_space_pull(jac: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """(I - J^+ J) z: the part of a secondary motion z that leaves the goals unchanged."""
+    return z - svd_solve(jac, jac @ z, 1e-9)

@@ -1,0 +1,89 @@
+"""Solve options: names, defaults and checks at the door."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..errors import InputError
+
+
+@dataclass
+class Options:
+    """Options shared by every method (all per solve).
+
+    Attributes:
+        tolerance: position tolerance [model units].
+        angle_tolerance: angle tolerance [rad].
+        max_iterations: steps per attempt.
+        time_limit: wall-time budget of the whole solve [s] (None: unlimited).
+        restarts: random restarts after a failed attempt (seeded by `seed`).
+        seed: seed of the restarts.
+        max_step: largest change of a rotational DOF per step [rad]; translational DOFs get
+            ``max_step * model.characteristic_length``.
+        rest_weight: gain of the pull toward the rest pose in the goals' null space (0: off).
+        damping: damping lambda of dls (and lm's starting value) [model units]; None:
+            ``0.01 * model.characteristic_length``.
+        min_progress: relative cost decrease below which a step counts as no progress.
+        stall_iterations: steps without progress before stopping at a local minimum.
+        pinv_cut: singular values below ``pinv_cut * s_max`` are ignored by pinv.
+        sdls_gamma: SDLS's largest joint change per step [rad].
+        cg_iterations: conjugate-gradient iterations per step (None: number of DOFs).
+    """
+
+    tolerance: float = 1e-4
+    angle_tolerance: float = 1e-3
+    max_iterations: int = 50
+    time_limit: float | None = None
+    restarts: int = 20
+    seed: int = 0
+    max_step: float = 0.5
+    rest_weight: float = 0.0
+    damping: float | None = None
+    min_progress: float = 1e-6
+    stall_iterations: int = 5
+    pinv_cut: float = 1e-4
+    sdls_gamma: float = np.pi / 4
+    cg_iterations: int | None = None
+
+    @classmethod
+    def from_kwargs(cls, options: dict[str, object]) -> Options:
+        """Options from keyword arguments; InputError naming an unknown or bad option."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(options) - names)
+        if unknown:
+            raise InputError(f"unknown solve option(s) {unknown}; known: {sorted(names)}")
+        out = cls(**options)  # type: ignore[arg-type]
+        out.check()
+        return out
+
+    def check(self) -> None:
+        """Raise InputError naming the first option out of range."""
+        for name in ("tolerance", "angle_tolerance", "max_step", "min_progress", "pinv_cut",
+                     "sdls_gamma"):
+            _positive(name, getattr(self, name))
+        for name in ("damping", "time_limit"):
+            value = getattr(self, name)
+            if value is not None:
+                _positive(name, value, allow_zero=True)
+        _positive("rest_weight", self.rest_weight, allow_zero=True)
+        for name in ("max_iterations", "restarts", "seed", "stall_iterations"):
+            _integer(name, getattr(self, name), minimum=1 if name == "max_iterations" else 0)
+        if self.cg_iterations is not None:
+            _integer("cg_iterations", self.cg_iterations, minimum=1)
+
+
+def _positive(name: str, value: object, allow_zero: bool = False) -> None:
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise InputError(f"{name} must be finite and {bound}, got {value!r}")
+
+
+def _integer(name: str, value: object, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")

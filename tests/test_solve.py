@@ -1,0 +1,193 @@
+"""The Jacobian solvers: reachable goals reached, limits kept, honest status, repeatable."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+import iksolve as ik
+from iksolve.figures import arm7
+from iksolve.solvers import METHOD_NAMES, STATUSES
+
+ARM = arm7()
+
+
+def _pose_targets(model, effector, count, seed):
+    rng = np.random.default_rng(seed)
+    return [model.fk(model.random_configuration(rng))[effector] for _ in range(count)]
+
+
+def _within(result, tol=1e-4, angle_tol=1e-3):
+    return result.position_error <= tol and result.angle_error <= angle_tol
+
+
+@pytest.mark.parametrize(("method", "floor"), [("dls", 0.97), ("lm", 0.97), ("pinv", 0.9),
+                                               ("cg", 0.9), ("sdls", 0.85)])
+def test_pose_goals_on_the_7dof_arm(method, floor):
+    targets = _pose_targets(ARM, "flange", 100, seed=11)
+    successes = 0
+    for target in targets:
+        result = ik.solve(ARM, [ik.Pose("flange", target)], method=method)
+        assert ARM.within_limits(result.q)
+        assert result.success == _within(result)
+        assert result.status in STATUSES
+        assert (result.status == "converged") == result.success
+        successes += result.success
+    assert successes / len(targets) >= floor
+
+
+def test_position_goals_with_transpose():
+    targets = _pose_targets(ARM, "flange", 30, seed=3)
+    reached = [ik.solve(ARM, [ik.Position("flange", t[:3, 3])], method="transpose",
+                        max_iterations=2000, tolerance=1e-3).success for t in targets]
+    assert np.mean(reached) >= 0.8
+
+
+def test_success_means_the_goal_is_met_in_forward_kinematics():
+    target = _pose_targets(ARM, "flange", 1, seed=5)[0]
+    result = ik.solve(ARM, [ik.Pose("flange", target)], method="lm")
+    assert result.success
+    reached = ARM.fk(result.q)["flange"]
+    assert np.linalg.norm(reached[:3, 3] - target[:3, 3]) <= 1e-4
+    angle = np.linalg.norm(Rotation.from_matrix(reached[:3, :3].T @ target[:3, :3]).as_rotvec())
+    assert angle <= 1e-3
+
+
+def test_lm_cost_never_increases():
+    for target in _pose_targets(ARM, "flange", 20, seed=8):
+        result = ik.solve(ARM, [ik.Pose("flange", target)], method="lm", restarts=0)
+        cost = result.history[:, 0]
+        assert np.all(np.diff(cost) <= 1e-15)
+
+
+def test_same_input_gives_same_answer():
+    target = _pose_targets(ARM, "flange", 1, seed=9)[0]
+    first = ik.solve(ARM, [ik.Pose("flange", target)], method="dls", restarts=5, seed=3)
+    second = ik.solve(ARM, [ik.Pose("flange", target)], method="dls", restarts=5, seed=3)
+    np.testing.assert_array_equal(first.q, second.q)
+    assert first.iterations == second.iterations
+
+
+def test_unreachable_goal_is_reported_honestly():
+    result = ik.solve(ARM, [ik.Position("flange", (3.0, 0.0, 0.5))], method="dls")
+    assert not result.success
+    assert result.status in ("local_minimum", "max_iterations")
+    assert np.isfinite(result.q).all() and ARM.within_limits(result.q)
+    assert result.position_error > 1.5
+
+
+def test_time_limit_is_honoured():
+    result = ik.solve(ARM, [ik.Position("flange", (3.0, 0.0, 0.5))], method="sdls",
+                      restarts=10_000, max_iterations=1000, stall_iterations=10_000,
+                      time_limit=0.01)
+    assert result.status == "time_limit" and not result.success
+    assert result.time < 0.02
+
+
+def test_inverse_on_a_square_system_and_error_otherwise():
+    builder = ik.ModelBuilder()
+    builder.add("a", ik.Hinge((0, 0, 1), lower=-3, upper=3))
+    builder.add("b", ik.Hinge((0, 0, 1), lower=-3, upper=3), parent="a", offset=(1, 0, 0))
+    builder.add("c", ik.Prismatic((0, 0, 1), lower=-1, upper=1), parent="b", offset=(1, 0, 0))
+    model = builder.build()
+    goal = ik.Position("c", model.fk([0.3, 0.5, 0.2])["c"][:3, 3])
+    result = ik.solve(model, [goal], method="inverse", q0=[0.1, 0.1, 0.0])
+    assert result.success
+    with pytest.raises(ik.InputError, match="square"):
+        ik.solve(ARM, [ik.Position("flange", (0.3, 0, 0.5))], method="inverse")
+
+
+def test_multiple_effectors_on_a_tree_with_a_quaternion_joint():
+    builder = ik.ModelBuilder()
+    builder.add("root", ik.Spherical())
+    for side, x in (("l", -0.2), ("r", 0.2)):
+        builder.add(f"hip_{side}", ik.Ball(lower=-1.5, upper=1.5), parent="root",
+                    offset=(x, 0, 0))
+        builder.add(f"knee_{side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5),
+                    parent=f"hip_{side}", offset=(0, -0.45, 0))
+        builder.add(f"foot_{side}", parent=f"knee_{side}", offset=(0, -0.45, 0))
+    model = builder.build()
+    rng = np.random.default_rng(4)
+    reached = 0
+    for _ in range(30):
+        fk = model.fk(model.random_configuration(rng))
+        goals = [ik.Position("foot_l", fk["foot_l"][:3, 3]),
+                 ik.Position("foot_r", fk["foot_r"][:3, 3]),
+                 ik.Orientation("root", fk["root"])]
+        result = ik.solve(model, goals, method="lm", restarts=5)
+        assert model.within_limits(result.q)
+        assert abs(np.linalg.norm(result.q[:4]) - 1) < 1e-12
+        reached += result.success
+    assert reached >= 28
+
+
+def test_aim_and_distance_goals():
+    aim = ik.Aim("flange", axis=(0, 0, 1), point=(0.5, 0.3, 0.1))
+    result = ik.solve(ARM, [aim], method="lm")
+    assert result.success
+    frame = ARM.fk(result.q)["flange"]
+    direction = np.array([0.5, 0.3, 0.1]) - frame[:3, 3]
+    cosine = frame[:3, 2] @ direction / np.linalg.norm(direction)
+    assert cosine > np.cos(1e-3)
+    keep = ik.Distance("flange", 0.4, target=(0.0, 0.0, 0.333))
+    result = ik.solve(ARM, [keep], method="dls")
+    assert result.success
+    assert abs(np.linalg.norm(ARM.fk(result.q)["flange"][:3, 3] - (0, 0, 0.333)) - 0.4) < 1e-4
+
+
+def test_frozen_and_base_keep_other_dofs_still():
+    target = _pose_targets(ARM, "link4", 1, seed=2)[0][:3, 3]
+    start = ARM.rest_pose()
+    result = ik.solve(ARM, [ik.Position("flange", target)], frozen=["link1"], q0=start)
+    assert result.q[0] == start[0]
+    result = ik.solve(ARM, [ik.Position("flange", target)], base="link3", q0=start)
+    np.testing.assert_array_equal(result.q[:3], start[:3])
+
+
+def test_rest_weight_pulls_toward_rest_without_hurting_the_goal():
+    target = ARM.fk(ARM.random_configuration(1))["flange"][:3, 3]
+    plain = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0)
+    pulled = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0,
+                      rest_weight=0.2, max_iterations=300)
+    assert plain.success and pulled.success
+    rest = ARM.rest_pose()
+    assert np.linalg.norm(pulled.q - rest) < np.linalg.norm(plain.q - rest)
+
+
+@given(st.sampled_from(METHOD_NAMES[1:]), st.integers(0, 10_000))
+def test_any_method_returns_finite_q_within_limits(method, seed):
+    rng = np.random.default_rng(seed)
+    target = rng.uniform(-1.5, 1.5, 3)
+    result = ik.solve(ARM, [ik.Position("flange", target)], method=method, max_iterations=30,
+                      restarts=1, q0=ARM.random_configuration(rng))
+    assert np.isfinite(result.q).all() and ARM.within_limits(result.q)
+    assert result.status in STATUSES
+    assert result.success == (result.position_error <= 1e-4)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(method="magic"), "unknown method"),
+        (dict(tolerance=-1.0), "tolerance"),
+        (dict(max_iterations=0), "max_iterations"),
+        (dict(speed=3), "unknown solve option"),
+        (dict(q0=np.zeros(3)), "q0"),
+        (dict(q0=np.full(7, np.nan)), "q0"),
+    ],
+)
+def test_bad_arguments_name_themselves(kwargs, match):
+    with pytest.raises(ik.InputError, match=match):
+        ik.solve(ARM, [ik.Position("flange", (0.3, 0, 0.5))], **kwargs)
+
+
+def test_bad_goals_name_themselves():
+    with pytest.raises(ik.InputError, match="target"):
+        ik.Position("flange", (np.nan, 0, 0))
+    with pytest.raises(ik.InputError, match="rotation"):
+        ik.Orientation("flange", np.ones((3, 3)))
+    with pytest.raises(ik.InputError, match="unknown frame"):
+        ik.solve(ARM, [ik.Position("hand", (0.3, 0, 0.5))])
+    with pytest.raises(ik.InputError, match="at least one"):
+        ik.solve(ARM, [])
