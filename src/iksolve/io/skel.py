@@ -1,4 +1,4 @@
-"""Reader and writer of CSE169 ``.skel`` skeletons: a tree of 3-DOF ball joints.
+r"""Reader and writer of CSE169 ``.skel`` skeletons: a tree of 3-DOF ball joints.
 
 A file holds exactly one root ``balljoint NAME { ... }``; each joint lists, in any order,
 ``offset x y z`` (pivot in the parent frame), ``boxmin``/``boxmax x y z`` (bone box corners,
@@ -8,13 +8,14 @@ local frame), ``rotxlimit``/``rotylimit``/``rotzlimit lo hi`` (radians), ``pose 
 
 Reader conventions:
     * Any whitespace separates tokens, and ``{``/``}`` are split off words glued to them.
-    * Line numbers count ``\\n``; a run of ``\\r`` directly before ``\\n`` adds nothing (CRLF
-      and CR CR LF end one line), any other ``\\r`` ends a line (old Mac files).
+    * Line numbers count ``\n``; a run of ``\r`` directly before ``\n`` adds nothing (CRLF
+      and CR CR LF end one line), any other ``\r`` ends a line (old Mac files).
     * Missing items take the course defaults: offset 0, box +-0.1, no limits (-inf/inf),
       pose 0. Poses are kept as written; ``Model.rest_pose()`` clamps them to the limits.
     * Repeated names get ``#2``, ``#3``... in file order (never a name used in the file).
     * An unknown keyword is skipped with the rest of its line (braces on that line are
-      kept) and reported with a `SkelWarning`.
+      kept) and reported with a `SkelWarning` (one by one for the first `MAX_WARNINGS`).
+    * Files over `MAX_CHARS` bytes or with over `MAX_JOINTS` joints are refused.
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ class _Joint:
 
 
 def _lines(text: str) -> list[str]:
-    """`text` split into lines: at ``\n`` (with any ``\r`` run before it) and at other ``\r``."""
+    r"""`text` split into lines: at ``\n`` (with any ``\r`` run before it) and at other ``\r``."""
     lines = text.split("\n")
     if "\r" in text:
         lines = [part for line in lines for part in line.rstrip("\r").split("\r")]
@@ -213,13 +214,12 @@ def _parse(tokens: _Tokens) -> list[_Joint]:
     open_joints: list[int] = []
     while (token := tokens.next()) is not None:
         if open_joints:
-            joint = joints[open_joints[-1]]
             if token.text == "}":
                 open_joints.pop()
             elif token.text == "balljoint":
                 _open_joint(tokens, token, joints, open_joints)
             else:
-                _read_item(tokens, token, joint)
+                _read_item(tokens, token, joints[open_joints[-1]])
         elif token.text == "balljoint":
             if joints:
                 raise tokens.error("a second root balljoint: a .skel file holds one tree",
@@ -235,7 +235,7 @@ def _parse(tokens: _Tokens) -> list[_Joint]:
         raise tokens.error(f"balljoint {joint.name!r} is not closed: missing '}}' before the "
                            f"end of the file (line {tokens.last_line})", joint.line)
     if not joints:
-        raise tokens.error("no balljoint: the file is empty", None)
+        raise tokens.error("no balljoint: the file is empty or has only unknown keywords", None)
     tokens.warn_skipped()
     return joints
 
@@ -291,9 +291,10 @@ def read_skel(text: str, path: str | None = None) -> Model:
 
     Raises:
         InputError: `text` is not a string.
-        FormatError: empty text, text over `MAX_CHARS`, a missing or extra brace, a token
-            that is not a finite number where one is needed, numbers missing at the end, a
-            limit with lower > upper, a second root, or tokens after the root.
+        FormatError: empty text, text over `MAX_CHARS` or with over `MAX_JOINTS` joints, a
+            missing or extra brace, a missing name, a token that is not a finite number
+            where one is needed, numbers missing at the end, a limit with lower > upper, a
+            second root, or tokens after the root. The message starts ``path:line:``.
     """
     if not isinstance(text, str):
         raise InputError(f"text must be a str, got {type(text).__name__}")
