@@ -191,3 +191,14 @@ def test_bad_goals_name_themselves():
         ik.solve(ARM, [ik.Position("hand", (0.3, 0, 0.5))])
     with pytest.raises(ik.InputError, match="at least one"):
         ik.solve(ARM, [])
+
+
+def test_target_clamp_shortens_steps_but_still_converges():
+    target = ARM.fk(ARM.random_configuration(6))["flange"][:3, 3]
+    free = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0)
+    clamped = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0,
+                       target_clamp=0.05, max_iterations=200)
+    assert free.success and clamped.success
+    assert clamped.iterations > free.iterations
+    with pytest.raises(ik.InputError, match="target_clamp"):
+        ik.solve(ARM, [ik.Position("flange", target)], target_clamp=0.0)

@@ -20,6 +20,7 @@ Reader conventions:
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import secrets
@@ -41,6 +42,8 @@ MAX_JOINTS = 10_000
 """Most joints the reader accepts in one file."""
 MAX_WARNINGS = 20
 """Unknown keywords reported one by one; the rest are counted in one last warning."""
+MAX_INDENT = 32
+"""Deepest indentation (tabs) the writer uses, so deep chains do not grow quadratically."""
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _VECTORS = ("offset", "boxmin", "boxmax", "pose")
@@ -146,7 +149,7 @@ class _Tokens:
                 raise self.error(f"{keyword.text}: expected a number, got {token.text!r}",
                                  token.line)
             value = float(token.text)
-            if not np.isfinite(value):
+            if not math.isfinite(value):
                 raise self.error(f"{keyword.text}: number {token.text} is out of range",
                                  token.line)
             values.append(value)
@@ -329,6 +332,12 @@ def _read_text(path: Path) -> str:
 def load_skel(path: str | os.PathLike[str]) -> Model:
     """Read a ``.skel`` file; the model is named after the file stem.
 
+    Args:
+        path: the file, UTF-8 (an optional byte-order mark is dropped).
+
+    Returns:
+        The model, as `read_skel` builds it.
+
     Raises:
         FormatError: the file is missing, unreadable or malformed (see `read_skel`).
     """
@@ -363,8 +372,8 @@ def _check_node(node: Node) -> None:
 
 
 def _joint_lines(node: Node, depth: int) -> list[str]:
-    """The opening line and the items of one balljoint, indented by `depth` tabs."""
-    pad = "\t" * depth
+    """The opening line and the items of one balljoint, indented by `depth` tabs (capped)."""
+    pad = "\t" * min(depth, MAX_INDENT)
     lines = [f"{pad}balljoint {node.name} {{",
              f"{pad}\toffset {_numbers(node.origin[:3, 3])}"]
     if node.box is not None:
@@ -385,6 +394,14 @@ def write_skel(model: Model) -> str:
     are written only where finite, boxes only where the node has one, the pose is the
     joint's unclamped ``rest``. Stiffness and joint DOF-name overrides are not stored.
 
+    Args:
+        model: a one-root tree; offsets come from each node's ``origin[:3, 3]``.
+
+    Returns:
+        The text. Joints are nested depth-first with children in node order, so reading it
+        back gives the frames in depth-first order (the order `ModelBuilder` produces).
+        Indentation stops growing at `MAX_INDENT` tabs.
+
     Raises:
         ModelError: the model does not have exactly one root, or a frame is not a
             ``Ball("xyz", intrinsic=False)``, has a rotated origin, a half-open limit, or a
@@ -403,7 +420,7 @@ def write_skel(model: Model) -> str:
     while stack:
         index, depth, opening = stack.pop()
         if not opening:
-            lines.append("\t" * depth + "}")
+            lines.append("\t" * min(depth, MAX_INDENT) + "}")
             continue
         lines += _joint_lines(model.nodes[index], depth)
         stack.append((index, depth, False))
@@ -413,6 +430,10 @@ def write_skel(model: Model) -> str:
 
 def save_skel(path: str | os.PathLike[str], model: Model) -> None:
     """Write `model` to a ``.skel`` file atomically (via a temporary file and `os.replace`).
+
+    Args:
+        path: the target file; a hidden temporary file is written beside it first.
+        model: the model, as `write_skel` accepts it.
 
     Raises:
         ModelError: the model cannot be written as ``.skel`` (see `write_skel`); nothing is

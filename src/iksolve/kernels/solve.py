@@ -4,7 +4,8 @@ Python (`iksolve.solve`) only packs arrays and reads the answer. Parameter vecto
 
 ``fparams``: tolerance [units], angle tolerance [rad], max step for rotations [rad], max step
 for translations [units], rest weight, damping [units], time limit [s], min progress
-(relative cost decrease that counts), pinv cut (relative singular value), SDLS gamma max [rad].
+(relative cost decrease that counts), pinv cut (relative singular value), SDLS gamma max [rad],
+target clamp [units] (largest position error a step aims to remove, inf: off).
 
 ``iparams``: method, max iterations per attempt, restarts, seed, stall iterations (steps
 without progress before `local_minimum`), CG iterations.
@@ -18,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from .clock import monotonic_seconds
-from .goals import DISTANCE, POSE, evaluate_goals, goal_jacobian, goal_rows
+from .goals import DISTANCE, POSE, POSITION, evaluate_goals, goal_jacobian, goal_rows
 from .kinematics import difference, forward_kinematics, integrate
 from .steps import (
     CG,
@@ -38,7 +39,7 @@ from .steps import (
 
 CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
 (F_TOL, F_ANGLE_TOL, F_STEP_ROT, F_STEP_TRANS, F_REST, F_DAMPING, F_TIME, F_PROGRESS,
- F_PINV_CUT, F_GAMMA) = range(10)
+ F_PINV_CUT, F_GAMMA, F_TARGET_CLAMP) = range(11)
 I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG = range(6)
 _LM_MAX_DAMPING = 1e10
 _AT_LIMIT = 1e-12
@@ -90,6 +91,25 @@ def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
     for qi in quat_q:
         norm = np.sqrt(q[qi] ** 2 + q[qi + 1] ** 2 + q[qi + 2] ** 2 + q[qi + 3] ** 2)
         q[qi:qi + 4] /= norm
+
+
+@njit(cache=True)
+def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
+                      rows: np.ndarray, clamp: float) -> np.ndarray:
+    """Residual with each goal's position part shortened to at most `clamp` (Buss's clamping)."""
+    out = e.copy()
+    if not np.isfinite(clamp):
+        return out
+    for g in range(goal_int.shape[0]):
+        kind = goal_int[g, 0]
+        if kind == POSITION or kind == POSE:
+            r0 = rows[g]
+            limit = clamp * goal_flt[g, 18]
+            norm = np.sqrt(e[r0] ** 2 + e[r0 + 1] ** 2 + e[r0 + 2] ** 2)
+            if norm > limit:
+                for r in range(3):
+                    out[r0 + r] *= limit / norm
+    return out
 
 
 @njit(cache=True)
@@ -234,6 +254,7 @@ def solve(
                           goal_flt, rows, jac, scratch, scratch2)
             if fparams[F_REST] > 0.0:
                 difference(rest, q, scalar_q, scalar_v, quat_q, quat_v, to_rest)
+            e_step = _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP])
             locked[:] = False
             for _pass in range(3):
                 jac_s = jac.copy()
@@ -241,7 +262,7 @@ def solve(
                     f = 0.0 if locked[v] else scale[v]
                     for r in range(m):
                         jac_s[r, v] *= f
-                step_s, flag = _step(method, jac_s, e, damping_sq, fparams, iparams, blocks)
+                step_s, flag = _step(method, jac_s, e_step, damping_sq, fparams, iparams, blocks)
                 singular = singular or flag
                 if fparams[F_REST] > 0.0:
                     z = np.zeros(nv)

@@ -33,6 +33,7 @@ def _parameters(model: Model, options: Options, method: str) -> tuple[np.ndarray
         options.max_step * model.characteristic_length, options.rest_weight, damping,
         np.inf if options.time_limit is None else options.time_limit, options.min_progress,
         options.pinv_cut, options.sdls_gamma,
+        np.inf if options.target_clamp is None else options.target_clamp,
     ])
     iparams = np.array([
         METHODS[method], options.max_iterations, options.restarts, options.seed,

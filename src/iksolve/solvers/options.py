@@ -30,6 +30,8 @@ class Options:
         pinv_cut: singular values below ``pinv_cut * s_max`` are ignored by pinv.
         sdls_gamma: SDLS's largest joint change per step [rad].
         cg_iterations: conjugate-gradient iterations per step (None: number of DOFs).
+        target_clamp: largest position error one step aims to remove [model units]
+            (``delta_e = beta (g - e)``); None: off.
     """
 
     tolerance: float = 1e-4
@@ -46,6 +48,7 @@ class Options:
     pinv_cut: float = 1e-4
     sdls_gamma: float = np.pi / 4
     cg_iterations: int | None = None
+    target_clamp: float | None = None
 
     @classmethod
     def from_kwargs(cls, options: dict[str, object]) -> Options:
@@ -63,6 +66,8 @@ class Options:
         for name in ("tolerance", "angle_tolerance", "max_step", "min_progress", "pinv_cut",
                      "sdls_gamma"):
             _positive(name, getattr(self, name))
+        if self.target_clamp is not None:
+            _positive("target_clamp", self.target_clamp)
         for name in ("damping", "time_limit"):
             value = getattr(self, name)
             if value is not None:
