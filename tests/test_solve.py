@@ -202,3 +202,18 @@ def test_target_clamp_shortens_steps_but_still_converges():
     assert clamped.iterations > free.iterations
     with pytest.raises(ik.InputError, match="target_clamp"):
         ik.solve(ARM, [ik.Position("flange", target)], target_clamp=0.0)
+
+
+@pytest.mark.parametrize("method", ["dls", "lm", "cg"])
+def test_wasp_six_feet_at_once(method, shared_data):
+    wasp = ik.load(shared_data / "skel" / "wasp.skel")
+    feet = [n for n in wasp.joint_names if n.startswith("knee")]
+    assert len(feet) == 6
+    rng = np.random.default_rng(21)
+    reached = 0
+    for _ in range(15):
+        fk = wasp.fk(wasp.random_configuration(rng))
+        result = ik.solve(wasp, [ik.Position(f, fk[f][:3, 3]) for f in feet], method=method)
+        assert wasp.within_limits(result.q)
+        reached += result.success
+    assert reached >= 14

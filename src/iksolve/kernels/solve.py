@@ -262,7 +262,11 @@ def solve(
                     f = 0.0 if locked[v] else scale[v]
                     for r in range(m):
                         jac_s[r, v] *= f
-                step_s, flag = _step(method, jac_s, e_step, damping_sq, fparams, iparams, blocks)
+                # dls: damping fades with the error (Sugihara's E + w), so it stays robust far
+                # from the goal and converges quadratically near it; lm adapts its own.
+                lam_sq = damping_sq if method == LM else min(damping_sq,
+                                                             cost + 1e-6 * damping_sq)
+                step_s, flag = _step(method, jac_s, e_step, lam_sq, fparams, iparams, blocks)
                 singular = singular or flag
                 if fparams[F_REST] > 0.0:
                     z = np.zeros(nv)

@@ -24,7 +24,9 @@ class Options:
             ``max_step * model.characteristic_length``.
         rest_weight: gain of the pull toward the rest pose in the goals' null space (0: off).
         damping: damping lambda of dls (and lm's starting value) [model units]; None:
-            ``0.01 * model.characteristic_length``.
+            ``0.01 * model.characteristic_length``. dls uses
+            ``lambda^2 = min(damping^2, E + 1e-6 damping^2)`` with E = 0.5 |e|^2, so the
+            damping fades near the goal; lm adapts lambda by step acceptance.
         min_progress: relative cost decrease below which a step counts as no progress.
         stall_iterations: steps without progress before stopping at a local minimum.
         pinv_cut: singular values below ``pinv_cut * s_max`` are ignored by pinv.
