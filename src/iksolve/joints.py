@@ -124,60 +124,47 @@ class Fixed(Joint):
         super().__init__()
 
 
-class Hinge(Joint):
+class _AxisJoint(Joint):
+    """A 1-DOF joint moving along or about one unit `axis` of the joint frame."""
+
+    nq = nv = 1
+    motion = ROTATION
+
+    def __init__(
+        self,
+        axis: Sequence[float] = (0.0, 0.0, 1.0),
+        lower: float = -np.inf,
+        upper: float = np.inf,
+        rest: float = 0.0,
+        stiffness: float = 1.0,
+        name: str | None = None,
+    ):
+        super().__init__(lower, upper, rest, stiffness, name)
+        self.axis = _unit_axis(axis, f"{self.kind_name} axis")
+
+    def primitives(self) -> list[Primitive]:
+        """One rotation or translation primitive."""
+        return [Primitive(self.motion, self.axis, 0)]
+
+    def dof_suffixes(self) -> list[str]:
+        """A single DOF, named as the joint itself."""
+        return [""]
+
+
+class Hinge(_AxisJoint):
     """A revolute joint: one rotation [rad] about a unit `axis` of the joint frame."""
 
-    nq = nv = 1
     kind_name = "hinge"
     is_rotational = (True,)
-
-    def __init__(
-        self,
-        axis: Sequence[float] = (0.0, 0.0, 1.0),
-        lower: float = -np.inf,
-        upper: float = np.inf,
-        rest: float = 0.0,
-        stiffness: float = 1.0,
-        name: str | None = None,
-    ):
-        super().__init__(lower, upper, rest, stiffness, name)
-        self.axis = _unit_axis(axis, "hinge axis")
-
-    def primitives(self) -> list[Primitive]:
-        """One rotation primitive."""
-        return [Primitive(ROTATION, self.axis, 0)]
-
-    def dof_suffixes(self) -> list[str]:
-        """A single DOF, named as the joint itself."""
-        return [""]
+    motion = ROTATION
 
 
-class Prismatic(Joint):
+class Prismatic(_AxisJoint):
     """A sliding joint: one translation [model units] along a unit `axis` of the joint frame."""
 
-    nq = nv = 1
     kind_name = "prismatic joint"
     is_rotational = (False,)
-
-    def __init__(
-        self,
-        axis: Sequence[float] = (0.0, 0.0, 1.0),
-        lower: float = -np.inf,
-        upper: float = np.inf,
-        rest: float = 0.0,
-        stiffness: float = 1.0,
-        name: str | None = None,
-    ):
-        super().__init__(lower, upper, rest, stiffness, name)
-        self.axis = _unit_axis(axis, "prismatic axis")
-
-    def primitives(self) -> list[Primitive]:
-        """One translation primitive."""
-        return [Primitive(TRANSLATION, self.axis, 0)]
-
-    def dof_suffixes(self) -> list[str]:
-        """A single DOF, named as the joint itself."""
-        return [""]
+    motion = TRANSLATION
 
 
 class Ball(Joint):
