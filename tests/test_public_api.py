@@ -41,7 +41,7 @@ def test_cli_bad_model_is_one_line_and_exit_2(capsys, tmp_path):
     assert err.count("\n") == 1 and "nope.skel" in err
 
 
-@pytest.mark.parametrize("figure", ["arm7", "humanoid"])
+@pytest.mark.parametrize("figure", ["arm6", "arm7", "humanoid"])
 def test_builtin_figures_load(figure):
     from iksolve.figures import builtin_model
 

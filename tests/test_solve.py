@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import iksolve as ik
-from iksolve.figures import arm7
+from iksolve.figures import arm6, arm7
 from iksolve.solvers import METHOD_NAMES, STATUSES
 
 ARM = arm7()
@@ -35,6 +35,18 @@ def test_pose_goals_on_the_7dof_arm(method, floor):
         assert (result.status == "converged") == result.success
         successes += result.success
     assert successes / len(targets) >= floor
+
+
+@pytest.mark.parametrize(("method", "floor"), [("dls", 0.99), ("lm", 0.99), ("inverse", 0.97),
+                                               ("pinv", 0.97), ("cg", 0.97)])
+def test_pose_goals_on_the_6dof_arm(method, floor):
+    arm = arm6()
+    targets = _pose_targets(arm, "tool", 200, seed=12)
+    results = [ik.solve(arm, [ik.Pose("tool", t)], method=method) for t in targets]
+    for result in results:
+        assert arm.within_limits(result.q)
+        assert result.success == _within(result)
+    assert np.mean([r.success for r in results]) >= floor
 
 
 def test_position_goals_with_transpose():

@@ -1,6 +1,6 @@
 """The ``iksolve`` command line: ``iksolve info MODEL``.
 
-MODEL is a file (.skel) or the name of a built-in figure (``arm7``, ``humanoid``); an
+MODEL is a file (.skel) or the name of a built-in figure (``arm6``, ``arm7``, ``humanoid``); an
 existing file of that name wins. Exit status: 0 on success, 2 for bad input (one line on
 stderr; ``--debug`` shows the traceback).
 """
@@ -41,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     commands = parser.add_subparsers(dest="command", required=True)
     info = commands.add_parser("info", help="joints, DOFs, limits and effectors of a model")
-    info.add_argument("model", help="a .skel file or a built-in figure (arm7, humanoid)")
+    info.add_argument("model", help="a .skel file or a built-in figure (arm6, arm7, humanoid)")
     info.set_defaults(run=_info)
     return parser
 
