@@ -229,3 +229,21 @@ def test_wasp_six_feet_at_once(method, shared_data):
         assert wasp.within_limits(result.q)
         reached += result.success
     assert reached >= 14
+
+
+def test_pixel_tolerance_on_a_camera_stops_early_and_keeps_the_screen_error():
+    eye = np.eye(4)
+    eye[:3, :3] = Rotation.from_euler("x", 180, degrees=True).as_matrix()  # look down -z
+    eye[:3, 3] = (0.3, 0.0, 5.0)
+    camera = ik.Camera(eye, focal=800.0)
+    target = ARM.fk(ARM.random_configuration(4))["flange"][:3, 3]
+    fine = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0)
+    coarse = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0,
+                      camera=camera, pixel_tolerance=2.0)
+    assert fine.success and coarse.success
+    assert coarse.iterations < fine.iterations
+    reached = ARM.fk(coarse.q)["flange"][:3, 3]
+    assert np.linalg.norm(camera.project(reached) - camera.project(target)) <= 2.0
+    behind = ik.Camera(np.eye(4), focal=800.0)
+    with pytest.raises(ik.InputError, match="behind the camera"):
+        ik.solve(ARM, [ik.Position("flange", (0.3, 0.0, -0.5))], camera=behind)

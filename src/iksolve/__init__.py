@@ -4,6 +4,7 @@ The public contract is re-exported here; see ``DESIGN.md`` of the project.
 """
 
 from . import geometry
+from .camera import Camera
 from .errors import FormatError, IKError, InputError, ModelError
 from .goals import Aim, Distance, Goal, Orientation, Pose, Position
 from .io import load, load_skel, save_skel
@@ -25,6 +26,7 @@ from .solvers import Options, Result, solve
 __version__ = "0.1.0"
 
 __all__ = [
+    "Camera",
     "geometry",
     "load",
     "load_skel",

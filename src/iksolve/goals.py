@@ -17,7 +17,7 @@ from .model import Model
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
 ROWS = {POSITION: 3, ORIENTATION: 3, POSE: 6, AIM: 3, DISTANCE: 1}
-GOAL_FLOATS = 20  # layout: see kernels/goals.py
+GOAL_FLOATS = 21  # layout: see kernels/goals.py
 
 
 def _finite(value: Sequence[float] | np.ndarray, shape: tuple[int, ...], what: str) -> np.ndarray:
@@ -69,6 +69,7 @@ class Goal:
         floats[0:3] = self.point
         floats[6:15] = np.eye(3).ravel()
         floats[18] = self.weight
+        floats[20] = -1.0  # no per-goal position tolerance: use the solve's
         return ints, floats
 
     def __repr__(self) -> str:

@@ -1,8 +1,9 @@
 """Compiled goal residuals and Jacobian rows, stacked for all goals.
 
 Goal arrays (see `iksolve.goals`): ``goal_int`` (ng, 3) = kind, frame, other frame (-1);
-``goal_flt`` (ng, 20) = local point [0:3], target point or other frame's local point [3:6],
-target rotation row-major [6:15], local aim axis [15:18], weight [18], distance [19].
+``goal_flt`` (ng, 21) = local point [0:3], target point or other frame's local point [3:6],
+target rotation row-major [6:15], local aim axis [15:18], weight [18], distance [19], and the
+goal's own position tolerance [20] (negative: the solve's tolerance applies).
 Residual rows are ``weight * (g - f(q))``; Jacobian rows are ``weight * df/dq``.
 """
 

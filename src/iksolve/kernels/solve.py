@@ -46,10 +46,14 @@ _AT_LIMIT = 1e-12
 
 
 @njit(cache=True)
-def converged(errors: np.ndarray, tol: float, angle_tol: float) -> bool:
-    """True when every goal's position and angle errors (ng, 2) are within tolerance."""
+def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: float) -> bool:
+    """True when every goal's position and angle errors (ng, 2) are within tolerance.
+
+    A goal's own position tolerance (``goal_flt[g, 20] >= 0``) replaces `tol`.
+    """
     for g in range(errors.shape[0]):
-        if errors[g, 0] > tol or errors[g, 1] > angle_tol:
+        own = goal_flt[g, 20]
+        if errors[g, 0] > (own if own >= 0.0 else tol) or errors[g, 1] > angle_tol:
             return False
     return True
 
@@ -243,7 +247,7 @@ def solve(
             history[hist_len, 1], history[hist_len, 2] = _max_errors(errors)
             hist_len += 1
         for _ in range(iparams[I_MAX_ITER]):
-            if converged(errors, tol, angle_tol):
+            if converged(errors, goal_flt, tol, angle_tol):
                 status = CONVERGED
                 break
             if monotonic_seconds() - t_start > fparams[F_TIME]:
@@ -323,7 +327,7 @@ def solve(
             if stall >= iparams[I_STALL] or damping_sq > _LM_MAX_DAMPING:
                 status = LOCAL_MINIMUM
                 break
-        done = converged(errors, tol, angle_tol)
+        done = converged(errors, goal_flt, tol, angle_tol)
         if done:
             status = CONVERGED
         if (done and not best_done) or (done == best_done and cost < best_cost):

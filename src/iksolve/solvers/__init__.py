@@ -6,8 +6,9 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from ..camera import Camera
 from ..errors import InputError
-from ..goals import Goal, encode_goals
+from ..goals import POSE, POSITION, Goal, encode_goals
 from ..model import Model
 from .jacobian import METHODS as JACOBIAN_METHODS
 from .jacobian import solve_jacobian
@@ -42,6 +43,14 @@ def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
         mask &= chains
     mask &= model.active_dofs(frozen=frozen)
     return np.where(mask, 1.0 / model.stiffness, 0.0)
+
+
+def _screen_tolerances(goal_int: np.ndarray, goal_flt: np.ndarray, camera: Camera,
+                       pixels: float) -> None:
+    """Give each position or pose goal the world tolerance of `pixels` on the camera's screen."""
+    for g, kind in enumerate(goal_int[:, 0]):
+        if kind in (POSITION, POSE):
+            goal_flt[g, 20] = camera.world_tolerance(goal_flt[g, 3:6], pixels)
 
 
 def solve(
@@ -80,6 +89,8 @@ def solve(
         raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
     opts = Options.from_kwargs(options)
     goal_int, goal_flt = encode_goals(model, goals)
+    if opts.camera is not None:
+        _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)
     start = _start(model, q0)
     scale = _scale(model, active, frozen, base, [int(f) for f in goal_int[:, 1]])
     return solve_jacobian(model, goal_int, goal_flt, start, method, opts, scale)

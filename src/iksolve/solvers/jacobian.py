@@ -51,6 +51,13 @@ def goal_errors(model: Model, q: np.ndarray, goal_int: np.ndarray,
     return errors
 
 
+def within_tolerance(errors: np.ndarray, goal_flt: np.ndarray, options: Options) -> bool:
+    """True when per-goal errors (ng, 2) meet the tolerances (a goal's own, else the solve's)."""
+    position_tol = np.where(goal_flt[:, 20] >= 0, goal_flt[:, 20], options.tolerance)
+    return bool(np.all(errors[:, 0] <= position_tol)
+                and np.all(errors[:, 1] <= options.angle_tolerance))
+
+
 def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
                    method: str, options: Options, scale: np.ndarray) -> Result:
     """Run the compiled loop for one of `METHODS`; see `iksolve.solve`.
@@ -79,8 +86,7 @@ def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
              history, info)
     elapsed = time.perf_counter() - start
     errors = goal_errors(model, q_out, goal_int, goal_flt)
-    success = bool(np.all(errors[:, 0] <= options.tolerance)
-                   and np.all(errors[:, 1] <= options.angle_tolerance))
+    success = within_tolerance(errors, goal_flt, options)
     status = STATUSES[int(info[0])]
     if success:
         status = "converged"

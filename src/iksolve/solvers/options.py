@@ -6,6 +6,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..camera import Camera
 from ..errors import InputError
 
 
@@ -34,6 +35,9 @@ class Options:
         cg_iterations: conjugate-gradient iterations per step (None: number of DOFs).
         target_clamp: largest position error one step aims to remove [model units]
             (``delta_e = beta (g - e)``); None: off.
+        camera: with `pixel_tolerance`, position goals stop when their error is below that
+            many pixels on this camera's screen (replacing `tolerance` for those goals).
+        pixel_tolerance: the on-screen tolerance [pixels] used with `camera`.
     """
 
     tolerance: float = 1e-4
@@ -51,6 +55,8 @@ class Options:
     sdls_gamma: float = np.pi / 4
     cg_iterations: int | None = None
     target_clamp: float | None = None
+    camera: Camera | None = None
+    pixel_tolerance: float = 1.0
 
     @classmethod
     def from_kwargs(cls, options: dict[str, object]) -> Options:
@@ -68,6 +74,9 @@ class Options:
         for name in ("tolerance", "angle_tolerance", "max_step", "min_progress", "pinv_cut",
                      "sdls_gamma"):
             _positive(name, getattr(self, name))
+        if self.camera is not None and not isinstance(self.camera, Camera):
+            raise InputError(f"camera must be an iksolve Camera, got {self.camera!r}")
+        _positive("pixel_tolerance", self.pixel_tolerance)
         if self.target_clamp is not None:
             _positive("target_clamp", self.target_clamp)
         for name in ("damping", "time_limit"):
