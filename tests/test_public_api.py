@@ -17,7 +17,8 @@ def test_all_names_exist_and_nothing_public_is_missing():
     for name in ik.__all__:
         assert hasattr(ik, name), name
     public = {n for n in vars(ik) if not n.startswith("_")}
-    modules = {"errors", "joints", "model", "kernels", "io", "figures", "cli", "goals", "solvers"}
+    modules = {"errors", "joints", "model", "kernels", "io", "figures", "cli", "goals", "solvers",
+               "camera"}
     assert public - set(ik.__all__) - modules == set()
 
 

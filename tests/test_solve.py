@@ -167,7 +167,8 @@ def test_rest_weight_pulls_toward_rest_without_hurting_the_goal():
     assert np.linalg.norm(pulled.q - rest) < np.linalg.norm(plain.q - rest)
 
 
-@given(st.sampled_from(METHOD_NAMES[1:]), st.integers(0, 10_000))
+@given(st.sampled_from([m for m in METHOD_NAMES if m not in ("inverse", "analytic")]),
+       st.integers(0, 10_000))
 def test_any_method_returns_finite_q_within_limits(method, seed):
     rng = np.random.default_rng(seed)
     target = rng.uniform(-1.5, 1.5, 3)
@@ -247,3 +248,30 @@ def test_pixel_tolerance_on_a_camera_stops_early_and_keeps_the_screen_error():
     behind = ik.Camera(np.eye(4), focal=800.0)
     with pytest.raises(ik.InputError, match="behind the camera"):
         ik.solve(ARM, [ik.Position("flange", (0.3, 0.0, -0.5))], camera=behind)
+
+
+def test_fallback_takes_over_when_the_first_method_fails():
+    target = _pose_targets(ARM, "flange", 1, seed=14)[0]
+    alone = ik.solve(ARM, [ik.Pose("flange", target)], method="transpose", restarts=0,
+                     max_iterations=20)
+    helped = ik.solve(ARM, [ik.Pose("flange", target)], method="transpose", restarts=0,
+                      max_iterations=20, fallback="lm")
+    assert not alone.success and helped.success and helped.method == "lm"
+    assert helped.iterations > alone.iterations
+    with pytest.raises(ik.InputError, match="fallback"):
+        ik.solve(ARM, [ik.Pose("flange", target)], fallback="nope")
+
+
+def test_separate_chains_reach_each_limb(shared_data):
+    wasp = ik.load(shared_data / "skel" / "wasp.skel")
+    feet = [n for n in wasp.joint_names if n.startswith("knee")]
+    start = wasp.rest_pose()
+    q_goal = wasp.random_configuration(np.random.default_rng(2))
+    q_goal[:3] = start[:3]  # the root stays: each leg alone can reach its foot's target
+    fk = wasp.fk(q_goal)
+    goals = [ik.Position(f, fk[f][:3, 3]) for f in feet]
+    result = ik.solve(wasp, goals, base="root", separate=True, method="lm")
+    assert result.success and result.goal_errors.shape == (6, 2)
+    np.testing.assert_array_equal(result.q[:3], start[:3])  # the root's own DOFs never move
+    with pytest.raises(ik.InputError, match="base"):
+        ik.solve(wasp, goals, separate=True)

@@ -22,10 +22,13 @@ from .joints import (
 )
 from .model import Model, ModelBuilder, Node
 from .solvers import Options, Result, solve
+from .solvers.nonlinear import NonlinearResult, solve_nonlinear
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "NonlinearResult",
+    "solve_nonlinear",
     "Camera",
     "geometry",
     "load",

@@ -48,15 +48,66 @@ def transpose_step(jac: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def cholesky_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve a x = b for a symmetric positive definite a (k, k); a is overwritten."""
+    k = a.shape[0]
+    for j in range(k):
+        d = a[j, j]
+        for p in range(j):
+            d -= a[j, p] * a[j, p]
+        d = np.sqrt(max(d, 1e-300))
+        a[j, j] = d
+        for i in range(j + 1, k):
+            v = a[i, j]
+            for p in range(j):
+                v -= a[i, p] * a[j, p]
+            a[i, j] = v / d
+    x = b.copy()
+    for i in range(k):  # forward: L y = b
+        v = x[i]
+        for p in range(i):
+            v -= a[i, p] * x[p]
+        x[i] = v / a[i, i]
+    for i in range(k - 1, -1, -1):  # back: L^T x = y
+        v = x[i]
+        for p in range(i + 1, k):
+            v -= a[p, i] * x[p]
+        x[i] = v / a[i, i]
+    return x
+
+
+@njit(cache=True)
 def damped_step(jac: np.ndarray, e: np.ndarray, damping_sq: float) -> np.ndarray:
-    """J^T (J J^T + damping_sq I)^-1 e: damped least squares (also LM's step)."""
-    m = jac.shape[0]
-    a = jac @ jac.T
-    for i in range(m):
-        a[i, i] += damping_sq
+    """J^T (J J^T + damping_sq I)^-1 e: damped least squares (also LM's step).
+
+    Solved in the smaller of the two spaces: (m, m) when m <= n, else the equal
+    (J^T J + damping_sq I)^-1 J^T e in (n, n).
+    """
+    m, n = jac.shape
     if damping_sq <= 0.0:
         return svd_solve(jac, e, _SINGULAR)
-    return jac.T @ np.linalg.solve(a, e)
+    out = np.zeros(n)
+    if m <= n:
+        a = np.empty((m, m))
+        for i in range(m):
+            for k in range(i + 1):
+                acc = 0.0
+                for v in range(n):
+                    acc += jac[i, v] * jac[k, v]
+                a[i, k] = acc
+                a[k, i] = acc
+            a[i, i] += damping_sq
+        y = cholesky_solve(a, e)
+        for v in range(n):
+            acc = 0.0
+            for i in range(m):
+                acc += jac[i, v] * y[i]
+            out[v] = acc
+        return out
+    a = jac.T @ jac
+    for v in range(n):
+        a[v, v] += damping_sq
+    return cholesky_solve(a, jac.T @ e)
 
 
 @njit(cache=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -10,14 +11,46 @@ from ..camera import Camera
 from ..errors import InputError
 from ..goals import POSE, POSITION, Goal, encode_goals
 from ..model import Model
+from .analytic import solve_analytic
+from .ccd import solve_ccd
+from .fabrik import solve_fabrik
 from .jacobian import METHODS as JACOBIAN_METHODS
-from .jacobian import solve_jacobian
+from .jacobian import goal_errors, solve_jacobian, within_tolerance
 from .options import Options
+from .quasi_newton import solve_lbfgsb
 from .result import STATUSES, Result
 
 __all__ = ["Options", "Result", "STATUSES", "solve", "METHOD_NAMES"]
 
-METHOD_NAMES = tuple(JACOBIAN_METHODS)
+_FAMILIES = {"ccd": solve_ccd, "fabrik": solve_fabrik, "analytic": solve_analytic,
+             "lbfgsb": solve_lbfgsb}
+METHOD_NAMES = (*JACOBIAN_METHODS, *_FAMILIES)
+
+
+def _run(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
+         method: str, opts: Options, scale: np.ndarray) -> Result:
+    """One method on encoded goals."""
+    if method in _FAMILIES:
+        return _FAMILIES[method](model, goal_int, goal_flt, q0, opts, scale)
+    return solve_jacobian(model, goal_int, goal_flt, q0, method, opts, scale)
+
+
+def _with_fallback(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
+                   method: str, opts: Options, scale: np.ndarray) -> Result:
+    """Run `method`; if it fails and a fallback is set, continue from its best q with that."""
+    result = _run(model, goal_int, goal_flt, q0, method, opts, scale)
+    if result.success or opts.fallback is None or result.status == "time_limit":
+        return result
+    rest = opts
+    if opts.time_limit is not None:
+        rest = dataclasses.replace(opts, time_limit=max(opts.time_limit - result.time, 0.0))
+    second = _run(model, goal_int, goal_flt, result.q, opts.fallback, rest, scale)
+    second.iterations += result.iterations
+    second.time += result.time
+    second.history = np.concatenate([result.history, second.history])
+    better = second.success or second.position_error + second.angle_error < (
+        result.position_error + result.angle_error)
+    return second if better else result
 
 
 def _start(model: Model, q0: Sequence[float] | np.ndarray | None) -> np.ndarray:
@@ -61,6 +94,7 @@ def solve(
     active: np.ndarray | None = None,
     frozen: Iterable[str] = (),
     base: str | None = None,
+    separate: bool = False,
     **options: object,
 ) -> Result:
     """Find joint values that reach the goals.
@@ -74,6 +108,9 @@ def solve(
         active: optional (nv,) bool mask of DOFs the solve may move.
         frozen: frame names whose joints stay fixed.
         base: only DOFs between `base` and each goal's effector move (a chain per goal).
+        separate: with `base`, solve each goal alone on its own chain, in the order given,
+            each from the previous answer (fast for independent limbs); the result's errors,
+            success and status are measured on all goals together at the final q.
         **options: see `Options` (tolerance, angle_tolerance, max_iterations, time_limit,
             restarts, seed, max_step, rest_weight, damping, ...).
 
@@ -88,9 +125,39 @@ def solve(
     if method not in METHOD_NAMES:
         raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
     opts = Options.from_kwargs(options)
+    if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
+        raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
     goal_int, goal_flt = encode_goals(model, goals)
     if opts.camera is not None:
         _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)
     start = _start(model, q0)
+    if separate:
+        if base is None:
+            raise InputError("separate=True needs base= (the root frame of every chain)")
+        return _solve_chains(model, goal_int, goal_flt, start, method, opts, active, frozen,
+                             base)
     scale = _scale(model, active, frozen, base, [int(f) for f in goal_int[:, 1]])
-    return solve_jacobian(model, goal_int, goal_flt, start, method, opts, scale)
+    return _with_fallback(model, goal_int, goal_flt, start, method, opts, scale)
+
+
+def _solve_chains(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
+                  method: str, opts: Options, active: np.ndarray | None, frozen: Iterable[str],
+                  base: str) -> Result:
+    """Each goal on its own chain base -> effector, one after another; errors over all goals."""
+    q = q0
+    iterations, elapsed, histories, last = 0, 0.0, [], None
+    for g in range(goal_int.shape[0]):
+        scale = _scale(model, active, frozen, base, [int(goal_int[g, 1])])
+        last = _with_fallback(model, goal_int[g:g + 1], goal_flt[g:g + 1], q, method, opts,
+                              scale)
+        q, iterations, elapsed = last.q, iterations + last.iterations, elapsed + last.time
+        histories.append(last.history)
+    errors = goal_errors(model, q, goal_int, goal_flt)
+    success = within_tolerance(errors, goal_flt, opts)
+    status = "converged" if success else ("local_minimum" if last.status == "converged"
+                                          else last.status)
+    return Result(q=q, success=success, status=status, iterations=iterations,
+                  position_error=float(max(errors[:, 0].max(), 0.0)),
+                  angle_error=float(max(errors[:, 1].max(), 0.0)),
+                  history=np.concatenate(histories), method=method, time=elapsed,
+                  goal_errors=errors)

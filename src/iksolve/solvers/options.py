@@ -38,6 +38,8 @@ class Options:
         camera: with `pixel_tolerance`, position goals stop when their error is below that
             many pixels on this camera's screen (replacing `tolerance` for those goals).
         pixel_tolerance: the on-screen tolerance [pixels] used with `camera`.
+        fallback: a second method that continues from the first one's best answer when
+            the first fails (not after a time limit); None: none.
     """
 
     tolerance: float = 1e-4
@@ -57,6 +59,7 @@ class Options:
     target_clamp: float | None = None
     camera: Camera | None = None
     pixel_tolerance: float = 1.0
+    fallback: str | None = None
 
     @classmethod
     def from_kwargs(cls, options: dict[str, object]) -> Options:

@@ -1,0 +1,282 @@
+"""The analytic two-bone limb (hip - knee - ankle), and turning a 3-DOF joint to a rotation.
+
+`solve_analytic` solves one Position goal on a limb moved by exactly two joints: an upper
+3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower `Hinge` (the
+"knee"). The knee angle comes from the law of cosines written for a general hinge (the
+effector and the hip may sit off the knee's plane): ``|E(theta) - H|^2 = c0 + c1*cos(theta -
+psi)`` is solved for the hip-target distance. The swivel is the plane of the current pose:
+the hip then turns the limb so that the effector lies on the hip-target line while the knee
+stays in the plane through the hip, the current knee and the target (on the current knee's
+side). Where the target is out of reach the limb points straight at it (or folds fully when
+it is too close). Exact in one step (to rounding) when the answer is within the limits; an
+answer outside them is clamped and reported (success False).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .. import joints as jt
+from ..errors import InputError
+from ..geometry import align_axis_angle
+from ..goals import POSITION
+from ..joints import QUATERNION
+from ..kernels.rotation import axis_angle_matrix
+from ..model import Model
+from .ccd import (
+    State,
+    evaluate,
+    finish,
+    in_limit_angle,
+    joint_units,
+    turn_quaternion,
+    world_points,
+)
+from .options import Options
+from .result import Result
+
+_TWO_PI = 2.0 * np.pi
+_GIMBAL = 1e-9  # |cos(middle angle)| below which an Euler decomposition is at gimbal lock
+_DEGENERATE = 1e-12
+
+
+# ----------------------------------------------------------------- turning a 3-DOF joint
+def _euler_angles(rot: np.ndarray, axes: tuple[int, int, int], gamma: float) -> np.ndarray:
+    """Angles (alpha, beta, gamma) with ``rot = R_i(alpha) R_j(beta) R_k(gamma)``.
+
+    Args:
+        rot: (3, 3) rotation.
+        axes: (i, j, k), a permutation of the coordinate axes (0, 1, 2).
+        gamma: the last angle to keep at gimbal lock (where only alpha +- gamma is defined).
+    """
+    i, j, k = axes
+    s = 1.0 if (j - i) % 3 == 1 else -1.0
+    cos_beta = np.hypot(rot[i, i], rot[i, j])
+    beta = np.arctan2(s * rot[i, k], cos_beta)
+    if cos_beta > _GIMBAL:
+        alpha = np.arctan2(-s * rot[j, k], rot[k, k])
+        gamma = np.arctan2(-s * rot[i, j], rot[i, i])
+    else:
+        unit = np.eye(3)
+        rest = rot @ axis_angle_matrix(unit[k], gamma).T @ axis_angle_matrix(unit[j], beta).T
+        alpha = np.arctan2(rest[(i + 2) % 3, (i + 1) % 3], rest[(i + 1) % 3, (i + 1) % 3])
+    return np.array([alpha, beta, gamma])
+
+
+def _closest_solution(solutions: list[np.ndarray], current: np.ndarray, lower: np.ndarray,
+                      upper: np.ndarray) -> np.ndarray:
+    """The best of equivalent angle triples (each angle also up to 2*pi), not yet clamped.
+
+    Best: within the limits (else least outside them), then moving least from `current`.
+    """
+    best, best_key = current, (np.inf, np.inf)
+    for angles in solutions:
+        shifted = angles + _TWO_PI * np.round((current - angles) / _TWO_PI)
+        choices = shifted[:, None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])
+        outside = (np.maximum(lower[:, None] - choices, 0.0)
+                   + np.maximum(choices - upper[:, None], 0.0))
+        move = np.abs(choices - current[:, None])
+        pick = np.lexsort((move, outside), axis=1)[:, 0]
+        rows = np.arange(3)
+        candidate = choices[rows, pick]
+        key = (float(outside[rows, pick].sum()), float(move[rows, pick].sum()))
+        if key < best_key:
+            best, best_key = candidate, key
+    return best
+
+
+def _turn_ball(model: Model, state: State, node: int, rotation: np.ndarray) -> np.ndarray:
+    """New q with an Euler `Ball` turned by the world `rotation`, as its Euler angles."""
+    joint_int, prim_int, prim_flt = model._joint_int, model._prim_int, model._prim_flt
+    prims = range(joint_int[node, 1], joint_int[node, 2])
+    coords = np.array([prim_int[p, 1] for p in prims])
+    axes = tuple(int(np.argmax(prim_flt[p, 0:3])) for p in prims)
+    local = np.eye(3)
+    for p in prims:
+        local = local @ axis_angle_matrix(prim_flt[p, 0:3].copy(), state.q[prim_int[p, 1]])
+    frame = state.world[node, :3, :3]
+    before = frame @ local.T
+    wanted = before.T @ rotation @ frame
+    first = _euler_angles(wanted, axes, state.q[coords[2]])  # type: ignore[arg-type]
+    second = first + np.array([np.pi, np.pi - 2.0 * first[1], np.pi])
+    lower, upper = model.lower[coords], model.upper[coords]
+    q = state.q.copy()
+    q[coords] = np.clip(_closest_solution([first, second], state.q[coords], lower, upper),
+                        lower, upper)
+    return q
+
+
+def has_full_rotation(model: Model, node: int, scale: np.ndarray) -> bool:
+    """True when the frame's joint moves by 3 free rotations only.
+
+    That is a `Ball` with all 3 DOFs free, or a quaternion joint (`Spherical`, or `Free`
+    with its translations frozen).
+    """
+    units = joint_units(model, node, scale)
+    if isinstance(model.nodes[node].joint, jt.Ball):
+        return len(units) == 3
+    return (len(units) == 1 and units[0].kind == QUATERNION
+            and bool(np.all(scale[units[0].dofs] > 0.0)))
+
+
+def turn_joint(model: Model, state: State, node: int, rotation: np.ndarray,
+               scale: np.ndarray) -> np.ndarray:
+    """New q (nq,) with a 3-DOF rotational joint turned by a world rotation about its origin.
+
+    A quaternion joint turns exactly (`Model.integrate`); a `Ball` takes the Euler angles of
+    its new local rotation, the solution (of the two, up to 2*pi) within the limits nearest
+    its current angles, clamped to the limits when none is within them.
+
+    Args:
+        model: the figure.
+        state: the current state (q and kinematics).
+        node: a frame whose joint passes `has_full_rotation`.
+        rotation: (3, 3) world rotation to apply to the frame.
+        scale: (nv,) column scale (0: frozen).
+    """
+    if isinstance(model.nodes[node].joint, jt.Ball):
+        return _turn_ball(model, state, node, rotation)
+    unit = next(u for u in joint_units(model, node, scale) if u.kind == QUATERNION)
+    return turn_quaternion(model, state, unit, rotation, scale)
+
+
+# ----------------------------------------------------------------- the two-bone limb
+def _limb(model: Model, goal_int: np.ndarray, scale: np.ndarray) -> tuple[int, int]:
+    """(hip, knee) frame indices of a two-bone problem.
+
+    Raises:
+        InputError: not exactly one Position goal, or not moved by exactly a free 3-DOF
+            rotational joint (Ball/Spherical) above a free Hinge, nothing else.
+    """
+    need = ("method 'analytic' needs a two-bone limb: one Position goal whose effector is "
+            "moved by exactly two joints with free DOFs, an upper Ball or Spherical joint "
+            "(all 3 DOFs free) and a lower Hinge; freeze other joints or use base=")
+    if goal_int.shape[0] != 1 or goal_int[0, 0] != POSITION:
+        raise InputError(f"{need}; got {goal_int.shape[0]} goal(s) of kinds "
+                         f"{goal_int[:, 0].tolist()} (Position is {POSITION})")
+    chain = model.ancestors(int(goal_int[0, 1]))
+    moving = [j for j in chain if np.any(scale[model._dof_owner == j] > 0.0)]
+    names = [model.joint_names[j] for j in moving]
+    if len(moving) != 2:
+        raise InputError(f"{need}; the effector is moved by {len(moving)} joint(s) {names}")
+    knee, hip = moving
+    if not has_full_rotation(model, hip, scale):
+        raise InputError(f"{need}; upper joint {names[1]!r} is a "
+                         f"{type(model.nodes[hip].joint).__name__} with "
+                         f"{int(np.count_nonzero(scale[model._dof_owner == hip]))} free DOF(s)")
+    if not isinstance(model.nodes[knee].joint, jt.Hinge):
+        raise InputError(f"{need}; lower joint {names[0]!r} is a "
+                         f"{type(model.nodes[knee].joint).__name__}")
+    followers = [model.joint_names[j] for j in chain[:chain.index(hip)]
+                 if isinstance(model.nodes[j].joint, jt.Mimic)]
+    if followers:
+        raise InputError(f"{need}; mimic joints {followers} also move the limb")
+    return hip, knee
+
+
+def _knee_terms(state: State, knee_column: int, hip: np.ndarray,
+                effector: np.ndarray) -> tuple[float, float, float]:
+    """(c0, c1, psi): ``|E(theta) - H|^2 = c0 + c1*cos(theta - psi)`` for a knee turn theta."""
+    axis = state.col_axis[knee_column]
+    knee = state.col_point[knee_column]
+    e, h = effector - knee, knee - hip
+    e_par, h_par = e @ axis, h @ axis
+    e_perp, h_perp = e - e_par * axis, h - h_par * axis
+    c0 = e @ e + h @ h + 2.0 * e_par * h_par
+    sine = np.cross(axis, e_perp) @ h_perp
+    cosine = e_perp @ h_perp
+    return float(c0), 2.0 * float(np.hypot(sine, cosine)), float(np.arctan2(sine, cosine))
+
+
+def _knee_angle(model: Model, state: State, coord: int, terms: tuple[float, float, float],
+                distance: float) -> float:
+    """The knee coordinate that gives the hip-effector `distance`.
+
+    The nearest such angle within the limits; else the in-limit angle whose distance is
+    closest (the limb straight, or folded, where the target is out of reach).
+    """
+    c0, c1, psi = terms
+    current, lower, upper = state.q[coord], model.lower[coord], model.upper[coord]
+    opening = np.arccos(np.clip((distance ** 2 - c0) / c1, -1.0, 1.0))
+    exact = [in_limit_angle(current, current + psi + sign * opening, lower, upper)
+             for sign in (1.0, -1.0)]
+    inside = [a for a in exact if a is not None]
+    if inside:
+        return min(inside, key=lambda a: abs(a - current))
+    ends = [x for x in (lower, upper) if np.isfinite(x)]
+    return min(ends, key=lambda a: abs(np.sqrt(max(c0 + c1 * np.cos(a - current - psi), 0.0))
+                                       - distance))
+
+
+def _unit(v: np.ndarray) -> np.ndarray | None:
+    """The unit vector along `v`, or None when `v` is (nearly) zero."""
+    norm = float(np.linalg.norm(v))
+    return v / norm if norm > _DEGENERATE else None
+
+
+def _swing(hip: np.ndarray, knee: np.ndarray, effector: np.ndarray,
+           target: np.ndarray) -> np.ndarray:
+    """The world rotation (3, 3) about the hip that puts the effector on the hip-target line.
+
+    The knee ends in the plane through hip, current knee and target, on the knee's side.
+    """
+    x_s, x_t = _unit(effector - hip), _unit(target - hip)
+    if x_s is None or x_t is None:
+        return np.eye(3)
+    k = knee - hip
+    y_s = _unit(k - (k @ x_s) * x_s)
+    y_t = _unit(k - (k @ x_t) * x_t)
+    if y_s is None or y_t is None:  # straight limb, or knee on the target line: shortest arc
+        axis, angle = align_axis_angle(x_s, x_t)
+        return axis_angle_matrix(axis, angle)
+    source = np.column_stack([x_s, y_s, np.cross(x_s, y_s)])
+    wanted = np.column_stack([x_t, y_t, np.cross(x_t, y_t)])
+    return wanted @ source.T
+
+
+def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
+                   options: Options, scale: np.ndarray) -> Result:
+    """Closed-form two-bone IK (law of cosines, current-plane swivel); see the module docstring.
+
+    One iteration; no restarts. Success is re-checked from the goal errors at the answer, so
+    a clamped (limit-violating) or unreachable answer reports success False.
+
+    Args:
+        model: the figure; the effector must be moved by a free Ball/Spherical "hip" above a
+            free Hinge "knee" and no other free joint (use `scale` to freeze the rest).
+        goal_int: (1, 3) one encoded Position goal (`iksolve.goals.encode_goals`).
+        goal_flt: (1, GOAL_FLOATS) its floats.
+        q0: (nq,) start, within limits: its knee position sets the swivel plane.
+        options: solve options (tolerances).
+        scale: (nv,) column scale, 0 for frozen DOFs.
+
+    Returns:
+        The `Result`, ``method="analytic"``.
+
+    Raises:
+        InputError: the goal or model is not a two-bone problem (the message says why), or
+            the knee cannot change the hip-effector distance (effector on the knee axis).
+    """
+    hip, knee = _limb(model, goal_int, scale)
+    start = time.perf_counter()
+    state0 = evaluate(model, q0, goal_int, goal_flt)
+    unit = joint_units(model, knee, scale)[0]
+    hip_point = state0.world[hip, :3, 3].copy()
+    target = goal_flt[0, 3:6]
+    terms = _knee_terms(state0, unit.column, hip_point, world_points(state0, goal_int,
+                                                                       goal_flt)[0])
+    if terms[1] <= _DEGENERATE * max(terms[0], _DEGENERATE):
+        raise InputError(f"method 'analytic': knee {model.joint_names[knee]!r} cannot change the "
+                         "hip-effector distance (effector on the knee axis, or knee at the hip)")
+    q = state0.q.copy()
+    q[unit.coord] = _knee_angle(model, state0, unit.coord, terms,
+                                float(np.linalg.norm(target - hip_point)))
+    bent = evaluate(model, q, goal_int, goal_flt)
+    turn = _swing(hip_point, bent.col_point[unit.column],
+                  world_points(bent, goal_int, goal_flt)[0], target)
+    answer = evaluate(model, turn_joint(model, bent, hip, turn, scale), goal_int, goal_flt)
+    status = "converged" if answer.within(options) else "local_minimum"
+    return finish(model, goal_int, goal_flt, answer.q, options, "analytic", status, 1,
+                  [state0.history_row(), answer.history_row()], 0, time.perf_counter() - start)

@@ -1,0 +1,359 @@
+"""The Python solver families: CCD, FABRIK, the analytic two-bone limb and L-BFGS-B."""
+
+import numpy as np
+import pytest
+
+import iksolve as ik
+from iksolve.figures import arm7
+from iksolve.goals import encode_goals
+from iksolve.solvers import STATUSES, _scale
+from iksolve.solvers.analytic import solve_analytic
+from iksolve.solvers.ccd import solve_ccd
+from iksolve.solvers.fabrik import solve_fabrik
+from iksolve.solvers.jacobian import goal_errors
+from iksolve.solvers.options import Options
+from iksolve.solvers.quasi_newton import solve_lbfgsb
+
+ARM = arm7()
+SOLVERS = {"ccd": solve_ccd, "fabrik": solve_fabrik, "analytic": solve_analytic,
+           "lbfgsb": solve_lbfgsb}
+
+
+def planar_arm():
+    builder = ik.ModelBuilder("planar")
+    builder.add("a", ik.Hinge((0, 0, 1), lower=-2.5, upper=2.5))
+    builder.add("b", ik.Hinge((0, 0, 1), lower=-2.5, upper=2.5), parent="a", offset=(1, 0, 0))
+    builder.add("c", ik.Hinge((0, 0, 1), lower=-2.5, upper=2.5), parent="b", offset=(0.8, 0, 0))
+    builder.add("tip", parent="c", offset=(0.6, 0, 0))
+    return builder.build()
+
+
+def ball_chain():
+    builder = ik.ModelBuilder("chain")
+    builder.add("base")
+    builder.add("shoulder", ik.Ball(lower=-2, upper=2), parent="base", offset=(0, 0, 0.2))
+    builder.add("elbow", ik.Ball("zxy", lower=-2, upper=2, intrinsic=True), parent="shoulder",
+                offset=(0, 0, 0.5))
+    builder.add("wrist", ik.Spherical(), parent="elbow", offset=(0, 0, 0.4))
+    builder.add("tip", parent="wrist", offset=(0, 0.05, 0.2))
+    return builder.build()
+
+
+def two_arm_tree():
+    builder = ik.ModelBuilder("tree")
+    builder.add("root", ik.Hinge((0, 0, 1), lower=-3, upper=3))
+    builder.add("spine", ik.Ball(lower=-1, upper=1), parent="root", offset=(0, 0, 0.5))
+    for side, x in (("l", -0.3), ("r", 0.3)):
+        builder.add(f"shoulder_{side}", ik.Ball(lower=-2, upper=2), parent="spine",
+                    offset=(x, 0, 0.4))
+        lower, upper = (-2.5, 0.0) if side == "l" else (0.0, 2.5)
+        builder.add(f"elbow_{side}", ik.Hinge((0, 1, 0), lower=lower, upper=upper),
+                    parent=f"shoulder_{side}", offset=(x, 0, 0))
+        builder.add(f"hand_{side}", parent=f"elbow_{side}", offset=(x, 0, 0))
+    return builder.build()
+
+
+def legs_on_a_quaternion_root():
+    builder = ik.ModelBuilder("legs")
+    builder.add("root", ik.Spherical())
+    for side, x in (("l", -0.2), ("r", 0.2)):
+        builder.add(f"hip_{side}", ik.Ball(lower=-1.5, upper=1.5), parent="root",
+                    offset=(x, 0, 0))
+        builder.add(f"knee_{side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5),
+                    parent=f"hip_{side}", offset=(0, -0.45, 0))
+        builder.add(f"foot_{side}", parent=f"knee_{side}", offset=(0, -0.45, 0))
+    return builder.build()
+
+
+def leg(hip=None, knee_limits=(0.0, 2.5), ankle=(0.0, -0.42, 0.03)):
+    builder = ik.ModelBuilder("leg")
+    builder.add("pelvis")
+    builder.add("hip", hip or ik.Ball(), parent="pelvis", offset=(0.1, 0, 0))
+    builder.add("knee", ik.Hinge((1, 0, 0), lower=knee_limits[0], upper=knee_limits[1]),
+                parent="hip", offset=(0, -0.45, 0))
+    builder.add("ankle", parent="knee", offset=ankle)
+    return builder.build()
+
+
+def reachable(model, effectors, count, seed, pose=False):
+    """Goal lists made by FK of random in-limit configurations."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        fk = model.fk(model.random_configuration(rng))
+        out.append([ik.Pose(e, fk[e]) if pose else ik.Position(e, fk[e][:3, 3])
+                    for e in effectors])
+    return out
+
+
+def run(method, model, goals, q0=None, scale=None, **options):
+    goal_int, goal_flt = encode_goals(model, goals)
+    start = model.rest_pose() if q0 is None else q0
+    scale = np.ones(model.dof_count) if scale is None else scale
+    return SOLVERS[method](model, goal_int, goal_flt, start, Options(**options), scale)
+
+
+def measured_errors(model, goals, q):
+    """(ng, 2) goal errors at q: the compiled check, or plain FK for Position goals."""
+    if not model.has_custom:
+        return goal_errors(model, q, *encode_goals(model, goals))
+    fk = model.fk(q)
+    assert all(isinstance(g, ik.Position) for g in goals)
+    return np.array([[np.linalg.norm(fk[g.effector][:3, :3] @ g.point + fk[g.effector][:3, 3]
+                                     - g.target), -1.0] for g in goals])
+
+
+def check_honest(model, goals, result, method, tol=1e-4, angle_tol=1e-3):
+    """The contract every family keeps, whatever the outcome."""
+    assert result.method == method
+    assert np.isfinite(result.q).all() and model.within_limits(result.q)
+    for qi in model._quat_q:
+        assert abs(np.linalg.norm(result.q[qi:qi + 4]) - 1.0) < 1e-12
+    errors = measured_errors(model, goals, result.q)
+    np.testing.assert_allclose(result.goal_errors, errors, atol=1e-12)
+    within = bool(np.all(errors[:, 0] <= tol) and np.all(errors[:, 1] <= angle_tol))
+    assert result.success == within
+    assert result.status in STATUSES
+    assert (result.status == "converged") == result.success
+    assert result.history.ndim == 2 and result.history.shape[1] == 3
+    assert result.history.shape[0] >= result.iterations >= 0
+    assert result.time >= 0.0
+
+
+def success_rate(method, model, goal_lists, **options):
+    """Fraction of goal lists reached, checking the contract on every answer."""
+    reached = 0
+    for goals in goal_lists:
+        result = run(method, model, goals, **options)
+        check_honest(model, goals, result, method, options.get("tolerance", 1e-4),
+                     options.get("angle_tolerance", 1e-3))
+        reached += result.success
+    return reached / len(goal_lists)
+
+
+# ----------------------------------------------------------------- success-rate floors
+# Measured (seed 7, max_iterations=200, restarts=5): 0.93, 0.95, 0.9, 1.0, 1.0, 0.95, 1.0.
+@pytest.mark.parametrize(("method", "model", "effectors", "count", "floor"), [
+    ("ccd", planar_arm(), ["tip"], 30, 0.9),
+    ("ccd", ARM, ["flange"], 20, 0.9),
+    ("ccd", two_arm_tree(), ["hand_l", "hand_r"], 10, 0.8),
+    ("fabrik", planar_arm(), ["tip"], 30, 0.95),
+    ("fabrik", ball_chain(), ["tip"], 30, 0.95),
+    ("fabrik", two_arm_tree(), ["hand_l", "hand_r"], 20, 0.9),
+    ("fabrik", legs_on_a_quaternion_root(), ["foot_l", "foot_r"], 10, 0.9),
+])
+def test_position_goals_are_reached(method, model, effectors, count, floor):
+    goal_lists = reachable(model, effectors, count, seed=7)
+    rate = success_rate(method, model, goal_lists, max_iterations=200, restarts=5)
+    assert rate >= floor
+
+
+def test_ccd_pose_goals_on_a_chain_with_a_quaternion_wrist():
+    model = ball_chain()
+    goal_lists = reachable(model, ["tip"], 10, seed=3, pose=True)
+    assert success_rate("ccd", model, goal_lists, max_iterations=300) >= 0.9
+
+
+def test_lbfgsb_pose_goals_on_the_7dof_arm():
+    goal_lists = reachable(ARM, ["flange"], 40, seed=11, pose=True)
+    assert success_rate("lbfgsb", ARM, goal_lists, max_iterations=300) >= 0.95
+
+
+def test_lbfgsb_on_a_quaternion_tree_with_an_orientation_goal():
+    model = legs_on_a_quaternion_root()
+    rng = np.random.default_rng(4)
+    reached = 0
+    for _ in range(10):
+        fk = model.fk(model.random_configuration(rng))
+        goals = [ik.Position("foot_l", fk["foot_l"][:3, 3]),
+                 ik.Position("foot_r", fk["foot_r"][:3, 3]), ik.Orientation("root", fk["root"])]
+        result = run("lbfgsb", model, goals, q0=model.random_configuration(rng))
+        check_honest(model, goals, result, "lbfgsb")
+        reached += result.success
+    assert reached >= 9
+
+
+def test_lbfgsb_solves_models_with_custom_joints():
+    def slide_and_turn(q):
+        out = np.eye(4)
+        c, s = np.cos(q[0]), np.sin(q[0])
+        out[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+        out[0, 3] = 0.2 * q[1]
+        return out
+
+    builder = ik.ModelBuilder()
+    builder.add("a", ik.Custom(slide_and_turn, 2, lower=[-2, -1], upper=[2, 1]))
+    builder.add("b", ik.Hinge((0, 0, 1), lower=-2, upper=2), parent="a", offset=(1, 0, 0))
+    builder.add("tip", parent="b", offset=(0.7, 0, 0))
+    model = builder.build()
+    target = model.fk([0.4, 0.5, -0.6])["tip"][:3, 3]
+    goals = [ik.Position("tip", target)]
+    result = run("lbfgsb", model, goals)
+    check_honest(model, goals, result, "lbfgsb")
+    assert result.success
+    with pytest.raises(ik.InputError, match="lbfgsb"):
+        run("ccd", model, goals)
+
+
+# ----------------------------------------------------------------- analytic two-bone
+@pytest.mark.parametrize("hip", [ik.Ball(), ik.Ball("zxy", intrinsic=True), ik.Spherical()])
+def test_analytic_two_bone_is_exact_where_reachable(hip):
+    model = leg(hip)
+    rng = np.random.default_rng(5)
+    for goals in reachable(model, ["ankle"], 40, seed=2):
+        result = run("analytic", model, goals, q0=model.random_configuration(rng))
+        check_honest(model, goals, result, "analytic")
+        assert result.success and result.iterations == 1
+        assert result.position_error <= 1e-9
+
+
+def test_analytic_keeps_the_knee_in_the_plane_of_hip_current_knee_and_target():
+    model = leg(ankle=(0.0, -0.42, 0.0))
+    q0 = np.array([0.3, -0.2, 0.1, 0.8])
+    target = np.array([0.3, -0.6, 0.3])
+    result = run("analytic", model, [ik.Position("ankle", target)], q0=q0)
+    assert result.success
+    hip = model.fk(q0)["hip"][:3, 3]
+    before, after = model.fk(q0)["knee"][:3, 3], model.fk(result.q)["knee"][:3, 3]
+    normal = np.cross(before - hip, target - hip)
+    assert abs(normal @ (after - hip)) <= 1e-9 * np.linalg.norm(normal)
+    assert (after - hip) @ (before - hip) > 0
+
+
+def test_analytic_unreachable_target_gets_a_straight_limb_toward_it():
+    model = leg(ankle=(0.0, -0.42, 0.0), knee_limits=(0.0, 2.5))
+    target = np.array([1.5, -1.0, 0.5])
+    goals = [ik.Position("ankle", target)]
+    result = run("analytic", model, goals, q0=np.array([0.2, 0.1, 0.0, 0.9]))
+    check_honest(model, goals, result, "analytic")
+    assert not result.success and result.status == "local_minimum"
+    fk = model.fk(result.q)
+    hip, knee, ankle = (fk[n][:3, 3] for n in ("hip", "knee", "ankle"))
+    assert abs(result.q[3]) <= 1e-9
+    direction = (target - hip) / np.linalg.norm(target - hip)
+    assert np.linalg.norm(np.cross(ankle - hip, direction)) <= 1e-9
+    assert np.linalg.norm(np.cross(knee - hip, direction)) <= 1e-9
+    assert result.position_error == pytest.approx(np.linalg.norm(target - hip) - 0.87)
+
+
+def test_analytic_clamps_to_limits_and_says_so():
+    model = leg(ik.Ball(lower=-0.3, upper=0.3))
+    target = model.fk(np.array([0.0, 0.0, 0.0, 0.5]))["ankle"][:3, 3] + (0.5, 0.2, 0.0)
+    goals = [ik.Position("ankle", target)]
+    result = run("analytic", model, goals)
+    check_honest(model, goals, result, "analytic")
+    assert not result.success
+    assert np.any(np.isclose(np.abs(result.q[:3]), 0.3))
+
+
+@pytest.mark.parametrize(("model", "goals", "scale", "match"), [
+    (ARM, [ik.Position("flange", (0.3, 0, 0.5))], None, r"moved by 7 joint"),
+    (leg(), [ik.Pose("ankle", np.eye(4))], None, r"got 1 goal\(s\) of kinds \[2\]"),
+    (leg(), [ik.Position("ankle", (0, -1, 0)), ik.Position("knee", (0, -1, 0))], None,
+     r"got 2 goal\(s\)"),
+    (leg(ik.Hinge()), [ik.Position("ankle", (0, -1, 0))], None, "upper joint 'hip'"),
+    (leg(), [ik.Position("ankle", (0, -1, 0))], np.array([1.0, 0.0, 1.0, 1.0]),
+     "upper joint 'hip'"),
+    (leg(), [ik.Position("ankle", (0, -1, 0))], np.array([1.0, 1.0, 1.0, 0.0]),
+     r"moved by 1 joint"),
+    (leg(ankle=(1.0, 0.0, 0.0)), [ik.Position("ankle", (0, -1, 0))], None, "knee axis"),
+])
+def test_analytic_rejects_what_is_not_a_two_bone_problem(model, goals, scale, match):
+    with pytest.raises(ik.InputError, match=match):
+        run("analytic", model, goals, scale=scale)
+
+
+def test_analytic_with_base_limits_the_chain_to_the_leg():
+    model = legs_on_a_quaternion_root()
+    target = model.fk(model.random_configuration(3))["foot_l"][:3, 3]
+    goals = [ik.Position("foot_l", target)]
+    goal_int, _ = encode_goals(model, goals)
+    scale = _scale(model, None, (), "root", [int(f) for f in goal_int[:, 1]])
+    result = run("analytic", model, goals, scale=scale)
+    check_honest(model, goals, result, "analytic")
+    np.testing.assert_array_equal(result.q[:4], model.rest_pose()[:4])
+
+
+# ----------------------------------------------------------------- contract for every family
+ALL_METHODS = ["ccd", "fabrik", "lbfgsb"]
+
+
+@pytest.mark.parametrize("method", ALL_METHODS)
+def test_unreachable_goal_is_reported_honestly(method):
+    goals = [ik.Position("flange", (3.0, 0.0, 0.5))]
+    result = run(method, ARM, goals, restarts=2)
+    check_honest(ARM, goals, result, method)
+    assert not result.success
+    assert result.status in ("local_minimum", "max_iterations")
+    assert result.position_error > 1.5
+
+
+@pytest.mark.parametrize(("method", "model", "goals"), [
+    *[(method, legs_on_a_quaternion_root(),
+       [ik.Position("foot_l", (5.0, 0.0, 0.0)), ik.Position("foot_r", (0.3, -0.6, 0.2))])
+      for method in ALL_METHODS],
+    ("analytic", leg(), [ik.Position("ankle", (0.3, -0.6, 0.2))]),
+])
+def test_same_input_gives_same_answer(method, model, goals):
+    first = run(method, model, goals, restarts=3, seed=4, max_iterations=20)
+    second = run(method, model, goals, restarts=3, seed=4, max_iterations=20)
+    np.testing.assert_array_equal(first.q, second.q)
+    assert first.iterations == second.iterations and first.status == second.status
+    np.testing.assert_array_equal(first.history, second.history)
+
+
+@pytest.mark.parametrize("method", ALL_METHODS)
+def test_frozen_dofs_never_move(method):
+    target = reachable(ARM, ["flange"], 1, seed=2)[0]
+    scale = np.ones(7)
+    scale[[0, 3]] = 0.0
+    start = ARM.rest_pose()
+    result = run(method, ARM, target, q0=start, scale=scale, restarts=3)
+    check_honest(ARM, target, result, method)
+    assert result.q[0] == start[0] and result.q[3] == start[3]
+
+
+@pytest.mark.parametrize("method", ALL_METHODS)
+def test_time_limit_is_honoured(method):
+    goals = [ik.Position("flange", (3.0, 0.0, 0.5))]
+    result = run(method, ARM, goals, restarts=10_000, max_iterations=1000,
+                 stall_iterations=10_000, time_limit=0.05)
+    check_honest(ARM, goals, result, method)
+    assert result.status == "time_limit" and not result.success
+    assert result.time < 0.5
+
+
+def test_ccd_cost_never_increases_within_an_attempt():
+    for goals in reachable(ARM, ["flange"], 5, seed=8, pose=True):
+        result = run("ccd", ARM, goals, restarts=0, max_iterations=40)
+        assert np.all(np.diff(result.history[:, 0]) <= 1e-15)
+
+
+@pytest.mark.parametrize(("method", "model", "effector"), [
+    ("ccd", ARM, "flange"), ("fabrik", ball_chain(), "tip"), ("lbfgsb", ARM, "flange")])
+def test_history_ends_at_the_answer(method, model, effector):
+    goals = reachable(model, [effector], 1, seed=1)[0]
+    result = run(method, model, goals, restarts=0, max_iterations=300)
+    assert result.success
+    last = result.history[-1]
+    assert last[1] == pytest.approx(result.position_error, abs=1e-15)
+    assert last[0] >= 0.0 and last[2] == 0.0
+
+
+@pytest.mark.parametrize(("method", "goal"), [
+    ("ccd", ik.Aim("flange", (0, 0, 1), (1, 0, 0))),
+    ("ccd", ik.Distance("flange", 0.3, target=(0, 0, 0))),
+    ("fabrik", ik.Pose("flange", np.eye(4))),
+    ("fabrik", ik.Orientation("flange", np.eye(3))),
+])
+def test_unsupported_goal_kinds_are_rejected(method, goal):
+    with pytest.raises(ik.InputError, match="goals only"):
+        run(method, ARM, [goal])
+
+
+def test_lbfgsb_handles_aim_and_distance_goals():
+    goals = [ik.Aim("flange", (0, 0, 1), (0.5, 0.3, 0.1)),
+             ik.Distance("link4", 0.5, target=(0.0, 0.0, 0.0))]
+    result = run("lbfgsb", ARM, goals)
+    check_honest(ARM, goals, result, "lbfgsb")
+    assert result.success
