@@ -161,7 +161,7 @@ def test_rest_weight_pulls_toward_rest_without_hurting_the_goal():
     target = ARM.fk(ARM.random_configuration(1))["flange"][:3, 3]
     plain = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0)
     pulled = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0,
-                      rest_weight=0.2, max_iterations=300)
+                      rest_weight=0.05, max_iterations=300)
     assert plain.success and pulled.success
     rest = ARM.rest_pose()
     assert np.linalg.norm(pulled.q - rest) < np.linalg.norm(plain.q - rest)
@@ -253,9 +253,9 @@ def test_pixel_tolerance_on_a_camera_stops_early_and_keeps_the_screen_error():
 def test_fallback_takes_over_when_the_first_method_fails():
     target = _pose_targets(ARM, "flange", 1, seed=14)[0]
     alone = ik.solve(ARM, [ik.Pose("flange", target)], method="transpose", restarts=0,
-                     max_iterations=20)
+                     max_iterations=60)
     helped = ik.solve(ARM, [ik.Pose("flange", target)], method="transpose", restarts=0,
-                      max_iterations=20, fallback="lm")
+                      max_iterations=60, fallback="lm")
     assert not alone.success and helped.success and helped.method == "lm"
     assert helped.iterations > alone.iterations
     with pytest.raises(ik.InputError, match="fallback"):
@@ -275,3 +275,26 @@ def test_separate_chains_reach_each_limb(shared_data):
     np.testing.assert_array_equal(result.q[:3], start[:3])  # the root's own DOFs never move
     with pytest.raises(ik.InputError, match="base"):
         ik.solve(wasp, goals, separate=True)
+
+
+def test_stiffness_makes_a_dof_move_less():
+    target = ARM.fk(ARM.random_configuration(10))["flange"][:3, 3]
+    start = ARM.rest_pose()
+    moves = {}
+    for label, stiffness in (("even", np.ones(7)), ("stiff base", [50.0] + [1.0] * 6)):
+        result = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0,
+                          stiffness=np.array(stiffness), max_iterations=200)
+        assert result.success
+        moves[label] = abs(result.q[0] - start[0])
+    assert moves["stiff base"] < 0.5 * moves["even"]
+    assert ik.solve(ARM, [ik.Position("flange", target)], stiffness="joints").success
+    with pytest.raises(ik.InputError, match="stiffness"):
+        ik.solve(ARM, [ik.Position("flange", target)], stiffness="soft")
+    with pytest.raises(ik.InputError, match="stiffness"):
+        ik.solve(ARM, [ik.Position("flange", target)], stiffness=np.ones(3))
+
+
+def test_bone_length_stiffness_follows_the_levers():
+    stiffness = ARM.bone_length_stiffness
+    assert stiffness.shape == (7,) and np.all(stiffness > 0)
+    assert stiffness[0] > stiffness[-1]  # the base carries the longest lever

@@ -65,6 +65,28 @@ def legs_on_a_quaternion_root():
     return builder.build()
 
 
+def legs_on_a_free_root():
+    builder = ik.ModelBuilder("free legs")
+    builder.add("root", ik.Free(lower=-1, upper=1))
+    for side, x in (("l", -0.2), ("r", 0.2)):
+        builder.add(f"hip_{side}", ik.Ball(lower=-1.5, upper=1.5), parent="root",
+                    offset=(x, 0, 0))
+        builder.add(f"knee_{side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5),
+                    parent=f"hip_{side}", offset=(0, -0.45, 0))
+        builder.add(f"foot_{side}", parent=f"knee_{side}", offset=(0, -0.45, 0))
+    return builder.build()
+
+
+def slide_and_mimic_chain():
+    builder = ik.ModelBuilder("slide")
+    builder.add("slide", ik.Prismatic((1, 0, 0), lower=-1, upper=1))
+    builder.add("a", ik.Hinge((0, 0, 1), lower=-2, upper=2), parent="slide")
+    builder.add("b", ik.Mimic("a", (0, 0, 1), multiplier=0.5), parent="a", offset=(1, 0, 0))
+    builder.add("c", ik.Hinge((0, 0, 1), lower=-2, upper=2), parent="b", offset=(0.7, 0, 0))
+    builder.add("tip", parent="c", offset=(0.5, 0, 0))
+    return builder.build()
+
+
 def leg(hip=None, knee_limits=(0.0, 2.5), ankle=(0.0, -0.42, 0.03)):
     builder = ik.ModelBuilder("leg")
     builder.add("pelvis")
@@ -132,15 +154,19 @@ def success_rate(method, model, goal_lists, **options):
 
 
 # ----------------------------------------------------------------- success-rate floors
-# Measured (seed 7, max_iterations=200, restarts=5): 0.93, 0.95, 0.9, 1.0, 1.0, 0.95, 1.0.
+# Measured (seed 7, max_iterations=200, restarts=5), in order:
+# 0.93, 0.95, 0.9, 1.0, 1.0, 1.0, 1.0, 0.95, 1.0, 1.0.
 @pytest.mark.parametrize(("method", "model", "effectors", "count", "floor"), [
     ("ccd", planar_arm(), ["tip"], 30, 0.9),
     ("ccd", ARM, ["flange"], 20, 0.9),
     ("ccd", two_arm_tree(), ["hand_l", "hand_r"], 10, 0.8),
+    ("ccd", legs_on_a_free_root(), ["foot_l", "foot_r"], 10, 0.9),
+    ("ccd", slide_and_mimic_chain(), ["tip"], 10, 0.9),
     ("fabrik", planar_arm(), ["tip"], 30, 0.95),
     ("fabrik", ball_chain(), ["tip"], 30, 0.95),
     ("fabrik", two_arm_tree(), ["hand_l", "hand_r"], 20, 0.9),
     ("fabrik", legs_on_a_quaternion_root(), ["foot_l", "foot_r"], 10, 0.9),
+    ("fabrik", legs_on_a_free_root(), ["foot_l", "foot_r"], 10, 0.9),
 ])
 def test_position_goals_are_reached(method, model, effectors, count, floor):
     goal_lists = reachable(model, effectors, count, seed=7)

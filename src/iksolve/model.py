@@ -481,6 +481,24 @@ class Model:
         flags[self._scalar_q] = self.rotational[self._scalar_v]
         return flags
 
+    @functools.cached_property
+    def bone_length_stiffness(self) -> np.ndarray:
+        """(nv,) stiffness from bone lengths: a rotation DOF's lever over the figure's size.
+
+        A joint's lever is the longest path from it to a frame below it; rotational DOFs get
+        ``max(lever / characteristic_length, 0.1)``, translational ones 1. Scaling columns by
+        its inverse evens out how far each DOF moves the effectors per radian, so distal
+        joints take their share instead of the root swinging everything.
+        """
+        lever = np.zeros(len(self.nodes))
+        for i in range(len(self.nodes) - 1, -1, -1):
+            parent = self.nodes[i].parent
+            if parent >= 0:
+                reach = lever[i] + float(np.linalg.norm(self.nodes[i].origin[:3, 3]))
+                lever[parent] = max(lever[parent], reach)
+        per_dof = np.maximum(lever[self._dof_owner] / self.characteristic_length, 0.1)
+        return np.where(self.rotational, per_dof, 1.0)
+
     # ----------------------------------------------------------------- sub-chains
     def ancestors(self, frame: str | int) -> list[int]:
         """Indices of `frame` and its ancestors, from the frame up to its root."""

@@ -60,8 +60,21 @@ def _start(model: Model, q0: Sequence[float] | np.ndarray | None) -> np.ndarray:
     return model.clamp(model.check_config(q0, "q0"))
 
 
+def _stiffness(model: Model, choice: str | np.ndarray) -> np.ndarray:
+    """(nv,) per-DOF stiffness for the `stiffness` option."""
+    if isinstance(choice, str):
+        if choice == "joints":
+            return model.stiffness
+        return model.stiffness * model.bone_length_stiffness
+    values = np.asarray(choice, dtype=float)
+    if values.shape != (model.dof_count,):
+        raise InputError(f"stiffness must have shape ({model.dof_count},), got {values.shape}")
+    return values
+
+
 def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
-           base: str | None, goals_frames: list[int]) -> np.ndarray:
+           base: str | None, goals_frames: list[int],
+           stiffness: np.ndarray | None = None) -> np.ndarray:
     """(nv,) column scale: 1/stiffness for DOFs the solve may move, 0 for frozen ones."""
     mask = np.ones(model.dof_count, dtype=bool)
     if active is not None:
@@ -75,7 +88,7 @@ def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
             chains |= model.active_dofs(tip=frame, base=base)
         mask &= chains
     mask &= model.active_dofs(frozen=frozen)
-    return np.where(mask, 1.0 / model.stiffness, 0.0)
+    return np.where(mask, 1.0 / (model.stiffness if stiffness is None else stiffness), 0.0)
 
 
 def _screen_tolerances(goal_int: np.ndarray, goal_flt: np.ndarray, camera: Camera,
@@ -136,7 +149,8 @@ def solve(
             raise InputError("separate=True needs base= (the root frame of every chain)")
         return _solve_chains(model, goal_int, goal_flt, start, method, opts, active, frozen,
                              base)
-    scale = _scale(model, active, frozen, base, [int(f) for f in goal_int[:, 1]])
+    scale = _scale(model, active, frozen, base, [int(f) for f in goal_int[:, 1]],
+                   _stiffness(model, opts.stiffness))
     return _with_fallback(model, goal_int, goal_flt, start, method, opts, scale)
 
 
@@ -147,7 +161,8 @@ def _solve_chains(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
     q = q0
     iterations, elapsed, histories, last = 0, 0.0, [], None
     for g in range(goal_int.shape[0]):
-        scale = _scale(model, active, frozen, base, [int(goal_int[g, 1])])
+        scale = _scale(model, active, frozen, base, [int(goal_int[g, 1])],
+                       _stiffness(model, opts.stiffness))
         last = _with_fallback(model, goal_int[g:g + 1], goal_flt[g:g + 1], q, method, opts,
                               scale)
         q, iterations, elapsed = last.q, iterations + last.iterations, elapsed + last.time

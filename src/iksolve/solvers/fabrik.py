@@ -21,8 +21,9 @@ iteration:
    clamp every value.
 
 The returned q is the truth: errors and success are measured by forward kinematics at q,
-never on the FABRIK points. Translational DOFs are not moved (they stay at their q0 values,
-or at a restart's random values). Position goals only.
+never on the FABRIK points. Translational DOFs (a `Free` root, a `Prismatic`) are not FABRIK
+points: after the mapping each one, parent first, takes its exact least-squares step toward
+the goals it moves (the weighted mean error along its axis). Position goals only.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ from .ccd import (
     require,
     rotate_unit,
     run_attempts,
+    translate_unit,
     world_points,
 )
 from .options import Options
@@ -65,9 +67,18 @@ class _Points:
     def __init__(self, model: Model, goal_int: np.ndarray, goal_flt: np.ndarray,
                  scale: np.ndarray):
         self.model, self.goal_int, self.goal_flt, self.scale = model, goal_int, goal_flt, scale
-        moves = goal_moves(model, goal_int).any(axis=1)
-        self.joints = [j for j in range(len(model.nodes)) if moves[j] and any(
+        moves = goal_moves(model, goal_int)
+        self.joints = [j for j in range(len(model.nodes)) if moves[j].any() and any(
             u.kind != TRANSLATION for u in joint_units(model, j, scale))]
+        # per bending joint: None where it turns at once (has_full_rotation), else its
+        # rotation units, innermost first
+        self.turns = [None if has_full_rotation(model, j, scale) else
+                      [u for u in reversed(joint_units(model, j, scale)) if u.kind != TRANSLATION]
+                      for j in self.joints]
+        self.slides = [(u, np.flatnonzero(moves[j])) for j in range(len(model.nodes))
+                       for u in joint_units(model, j, scale) if u.kind == TRANSLATION
+                       and moves[j].any()]
+        self.weight_sq = goal_flt[:, 18] ** 2
         point_of = {j: k for k, j in enumerate(self.joints)}
         nb = len(self.joints)
         self.parent = np.full(nb + goal_int.shape[0], -1)
@@ -128,6 +139,11 @@ class _Points:
                 w = np.where(self.parent[below] == k, 1.0, _DEEPER_WEIGHT)
                 q = self._fit(state, k, p[below] - p[k], w)
                 state = evaluate(self.model, q, self.goal_int, self.goal_flt)
+        for unit, goals in self.slides:
+            d = self.targets[goals] - world_points(state, self.goal_int[goals],
+                                                   self.goal_flt[goals])
+            q = translate_unit(self.model, state, unit, d, self.weight_sq[goals])
+            state = evaluate(self.model, q, self.goal_int, self.goal_flt)
         return state
 
     def _vectors(self, state: State, k: int) -> np.ndarray:
@@ -137,17 +153,16 @@ class _Points:
 
     def _fit(self, state: State, k: int, wanted: np.ndarray, w: np.ndarray) -> np.ndarray:
         """New q with bending joint k turned to best map its vectors onto `wanted` (n, 3)."""
-        node = self.joints[k]
-        if has_full_rotation(self.model, node, self.scale):
+        units = self.turns[k]
+        if units is None:
             turn = best_rotation(correlation(self._vectors(state, k), wanted, w))
-            return turn_joint(self.model, state, node, turn, self.scale)
+            return turn_joint(self.model, state, self.joints[k], turn, self.scale)
         q = state.q
-        for unit in reversed(joint_units(self.model, node, self.scale)):
-            if unit.kind != TRANSLATION:
-                if q is not state.q:
-                    state = evaluate(self.model, q, self.goal_int, self.goal_flt)
-                corr = correlation(self._vectors(state, k), wanted, w)
-                q = rotate_unit(self.model, state, unit, corr, self.scale)
+        for unit in units:
+            if q is not state.q:
+                state = evaluate(self.model, q, self.goal_int, self.goal_flt)
+            corr = correlation(self._vectors(state, k), wanted, w)
+            q = rotate_unit(self.model, state, unit, corr, self.scale)
         return q
 
 

@@ -23,7 +23,9 @@ class Options:
         seed: seed of the restarts.
         max_step: largest change of a rotational DOF per step [rad]; translational DOFs get
             ``max_step * model.characteristic_length``.
-        rest_weight: gain of the pull toward the rest pose in the goals' null space (0: off).
+        rest_weight: gain of the pull toward the rest pose in the goals' null space: the
+            fraction of the way to rest each step tries to cover (0: off; 0.01-0.1 works,
+            larger gains can keep the goal from converging).
         damping: damping lambda of dls (and lm's starting value) [model units]; None:
             ``0.01 * model.characteristic_length``. dls uses
             ``lambda^2 = min(damping^2, E + 1e-6 damping^2)`` with E = 0.5 |e|^2, so the
@@ -40,6 +42,10 @@ class Options:
         pixel_tolerance: the on-screen tolerance [pixels] used with `camera`.
         fallback: a second method that continues from the first one's best answer when
             the first fails (not after a time limit); None: none.
+        stiffness: per-DOF column scaling (a DOF's Jacobian column is divided by it, so
+            stiffer DOFs move less): "bone_length" (default) multiplies each joint's own
+            stiffness by `Model.bone_length_stiffness`; "joints" uses the joints' own
+            stiffness only; or an (nv,) array of positive values.
     """
 
     tolerance: float = 1e-4
@@ -60,6 +66,7 @@ class Options:
     camera: Camera | None = None
     pixel_tolerance: float = 1.0
     fallback: str | None = None
+    stiffness: str | np.ndarray = "bone_length"
 
     @classmethod
     def from_kwargs(cls, options: dict[str, object]) -> Options:
@@ -80,6 +87,14 @@ class Options:
         if self.camera is not None and not isinstance(self.camera, Camera):
             raise InputError(f"camera must be an iksolve Camera, got {self.camera!r}")
         _positive("pixel_tolerance", self.pixel_tolerance)
+        if isinstance(self.stiffness, str):
+            if self.stiffness not in ("bone_length", "joints"):
+                raise InputError(f"stiffness must be 'bone_length', 'joints' or an array, "
+                                 f"got {self.stiffness!r}")
+        else:
+            values = np.asarray(self.stiffness, dtype=float)
+            if values.ndim != 1 or not np.isfinite(values).all() or (values <= 0).any():
+                raise InputError("stiffness array must be 1-D, finite and > 0")
         if self.target_clamp is not None:
             _positive("target_clamp", self.target_clamp)
         for name in ("damping", "time_limit"):
