@@ -1,29 +1,54 @@
-"""Every method on the same goal set: success rate, median and p95 time, mean iterations.
+"""Every method on the same goal sets: success rate, median and p95 time, mean iterations.
 
-Goals are FK of random in-limit configurations of the built-in 7-DOF arm (pose goals,
-1e-4 m / 1e-3 rad) and position goals for the arm. Run: ``python benchmarks/bench_solvers.py``.
+Goals are FK of random in-limit configurations (so each is reachable), with default options
+(1e-4 units, 1e-3 rad). A method that does not apply to a goal set prints "n/a".
+Run: ``python benchmarks/bench_solvers.py [--goals N]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import platform
 import time
+from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 import iksolve as ik
-from iksolve.figures import arm7
+from iksolve.figures import arm6, arm7
 from iksolve.solvers import METHOD_NAMES
 
+WASP = Path(__file__).resolve().parents[2] / "shared" / "data" / "skel" / "wasp.skel"
 
-def _goal_sets(model: ik.Model, count: int, seed: int) -> dict[str, list[list[ik.Goal]]]:
-    rng = np.random.default_rng(seed)
-    poses = [model.fk(model.random_configuration(rng))["flange"] for _ in range(count)]
-    return {
-        "pose": [[ik.Pose("flange", t)] for t in poses],
-        "position": [[ik.Position("flange", t[:3, 3])] for t in poses],
-    }
+
+def _leg() -> ik.Model:
+    """A two-bone leg: a ball-joint hip and a hinge knee, 0.45 m bones."""
+    builder = ik.ModelBuilder("leg")
+    builder.add("hip", ik.Ball(lower=-2.0, upper=2.0))
+    builder.add("knee", ik.Hinge((1, 0, 0), lower=0.05, upper=2.6), parent="hip",
+                offset=(0, -0.45, 0))
+    builder.add("ankle", parent="knee", offset=(0, -0.45, 0))
+    return builder.build()
+
+
+GoalMaker = Callable[[dict[str, np.ndarray]], list[ik.Goal]]
+
+
+def _sets() -> list[tuple[str, ik.Model, GoalMaker]]:
+    sets: list[tuple[str, ik.Model, GoalMaker]] = [
+        ("arm6 pose", arm6(), lambda fk: [ik.Pose("tool", fk["tool"])]),
+        ("arm7 pose", arm7(), lambda fk: [ik.Pose("flange", fk["flange"])]),
+        ("arm7 position", arm7(), lambda fk: [ik.Position("flange", fk["flange"][:3, 3])]),
+        ("leg position", _leg(), lambda fk: [ik.Position("ankle", fk["ankle"][:3, 3])]),
+    ]
+    if WASP.exists():
+        wasp = ik.load(WASP)
+        feet = [n for n in wasp.joint_names if n.startswith("knee")]
+        sets.append(("wasp 6 feet", wasp,
+                     lambda fk: [ik.Position(f, fk[f][:3, 3]) for f in feet]))
+    return sets
 
 
 def _run(model: ik.Model, goal_sets: list[list[ik.Goal]], method: str) -> tuple[float, ...]:
@@ -42,22 +67,24 @@ def _run(model: ik.Model, goal_sets: list[list[ik.Goal]], method: str) -> tuple[
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--goals", type=int, default=500)
+    parser.add_argument("--goals", type=int, default=300)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    model = arm7()
-    sets = _goal_sets(model, args.goals, args.seed)
-    print(f"machine: {platform.machine()}, python {platform.python_version()}; "
-          f"{args.goals} goals per set, default options")
-    print(f"{'goal':<9} {'method':<10} {'success %':>9} {'median us':>10} {'p95 us':>10} "
-          f"{'mean iter':>9}")
-    for kind, goal_sets in sets.items():
+    print(f"{datetime.date.today()}, {platform.machine()}, python {platform.python_version()};"
+          f" {args.goals} goals per set, default options")
+    print(f"| {'goals':<14} | {'method':<9} | {'success %':>9} | {'median us':>10} | "
+          f"{'p95 us':>10} | {'mean iter':>9} |")
+    print(f"|{'-' * 16}|{'-' * 11}|{'-' * 11}|{'-' * 12}|{'-' * 12}|{'-' * 11}|")
+    for label, model, make in _sets():
+        rng = np.random.default_rng(args.seed)
+        goal_sets = [make(model.fk(model.random_configuration(rng))) for _ in range(args.goals)]
         for method in METHOD_NAMES:
-            if method == "inverse":
-                continue  # needs a square system; the arm has 7 DOFs for 6 or 3 rows
-            rate, median, p95, iters = _run(model, goal_sets, method)
-            print(f"{kind:<9} {method:<10} {rate:>9.1f} {median:>10.1f} {p95:>10.1f} "
-                  f"{iters:>9.1f}")
+            try:
+                rate, median, p95, iters = _run(model, goal_sets, method)
+            except ik.InputError:
+                continue  # the method does not apply (e.g. inverse on a non-square system)
+            print(f"| {label:<14} | {method:<9} | {rate:>9.1f} | {median:>10.1f} | "
+                  f"{p95:>10.1f} | {iters:>9.1f} |")
 
 
 if __name__ == "__main__":

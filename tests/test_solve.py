@@ -298,3 +298,24 @@ def test_bone_length_stiffness_follows_the_levers():
     stiffness = ARM.bone_length_stiffness
     assert stiffness.shape == (7,) and np.all(stiffness > 0)
     assert stiffness[0] > stiffness[-1]  # the base carries the longest lever
+
+
+def test_custom_joint_models_solve_with_lbfgsb_and_errors_are_true():
+    def slide_and_turn(q):
+        out = np.eye(4)
+        out[:3, :3] = Rotation.from_rotvec([0, 0, q[0]]).as_matrix()
+        out[:3, 3] = [0.2 * q[0], 0, 0]
+        return out
+
+    builder = ik.ModelBuilder()
+    builder.add("screw", ik.Custom(slide_and_turn, 1, lower=-2, upper=2))
+    builder.add("elbow", ik.Hinge((0, 0, 1), lower=-2, upper=2), parent="screw",
+                offset=(0.5, 0, 0))
+    builder.add("tip", parent="elbow", offset=(0.4, 0, 0))
+    model = builder.build()
+    target = model.fk([0.7, -0.4])["tip"][:3, 3]
+    result = ik.solve(model, [ik.Position("tip", target)], method="lbfgsb")
+    assert result.success
+    assert np.linalg.norm(model.fk(result.q)["tip"][:3, 3] - target) <= 1e-4
+    with pytest.raises(ik.InputError, match="custom joints"):
+        ik.solve(model, [ik.Position("tip", target)], method="dls")

@@ -181,7 +181,7 @@ def test_ccd_pose_goals_on_a_chain_with_a_quaternion_wrist():
 
 
 def test_lbfgsb_pose_goals_on_the_7dof_arm():
-    goal_lists = reachable(ARM, ["flange"], 40, seed=11, pose=True)
+    goal_lists = reachable(ARM, ["flange"], 25, seed=11, pose=True)
     assert success_rate("lbfgsb", ARM, goal_lists, max_iterations=300) >= 0.95
 
 

@@ -346,28 +346,3 @@ def solve(
     info[3] = hist_len
     info[4] = 1 if singular else 0
 
-
-@njit(cache=True)
-def goal_errors(
-    q: np.ndarray,
-    joint_int: np.ndarray,
-    origin: np.ndarray,
-    prim_int: np.ndarray,
-    prim_flt: np.ndarray,
-    goal_int: np.ndarray,
-    goal_flt: np.ndarray,
-    errors: np.ndarray,
-) -> None:
-    """Per-goal position and angle errors (ng, 2) at q, -1 where not applicable."""
-    nj = joint_int.shape[0]
-    nc = 0
-    for j in range(nj):
-        nc = max(nc, joint_int[j, 4])
-    world = np.empty((nj, 4, 4))
-    no_custom = np.empty((0, 4, 4))
-    col = np.empty((nc, 3))
-    forward_kinematics(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom, world,
-                       col, col.copy())
-    rows = goal_rows(goal_int)
-    residual = np.empty(rows[-1])
-    evaluate_goals(world, goal_int, goal_flt, rows, residual, errors)

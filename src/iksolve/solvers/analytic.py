@@ -92,14 +92,14 @@ def _turn_ball(model: Model, state: State, node: int, rotation: np.ndarray) -> n
     joint_int, prim_int, prim_flt = model._joint_int, model._prim_int, model._prim_flt
     prims = range(joint_int[node, 1], joint_int[node, 2])
     coords = np.array([prim_int[p, 1] for p in prims])
-    axes = tuple(int(np.argmax(prim_flt[p, 0:3])) for p in prims)
+    i, j, k = (int(np.argmax(prim_flt[p, 0:3])) for p in prims)
     local = np.eye(3)
     for p in prims:
         local = local @ axis_angle_matrix(prim_flt[p, 0:3].copy(), state.q[prim_int[p, 1]])
     frame = state.world[node, :3, :3]
     before = frame @ local.T
     wanted = before.T @ rotation @ frame
-    first = _euler_angles(wanted, axes, state.q[coords[2]])  # type: ignore[arg-type]
+    first = _euler_angles(wanted, (i, j, k), state.q[coords[2]])
     second = first + np.array([np.pi, np.pi - 2.0 * first[1], np.pi])
     lower, upper = model.lower[coords], model.upper[coords]
     q = state.q.copy()

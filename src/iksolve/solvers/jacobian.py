@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..goals import row_count
+from ..kernels import goals as kgoals
 from ..kernels import solve as ks
 from ..kernels import steps
 from ..model import Model
@@ -44,10 +45,14 @@ def _parameters(model: Model, options: Options, method: str) -> tuple[np.ndarray
 
 def goal_errors(model: Model, q: np.ndarray, goal_int: np.ndarray,
                 goal_flt: np.ndarray) -> np.ndarray:
-    """(ng, 2) position and angle error of each goal at q (-1 where not applicable)."""
+    """(ng, 2) position and angle error of each goal at q (-1 where not applicable).
+
+    Goes through `Model.fk_array`, so custom joints are evaluated too.
+    """
     errors = np.empty((goal_int.shape[0], 2))
-    ks.goal_errors(q, model._joint_int, model._origin, model._prim_int, model._prim_flt,
-                   goal_int, goal_flt, errors)
+    rows = kgoals.goal_rows(goal_int)
+    kgoals.evaluate_goals(model.fk_array(q), goal_int, goal_flt, rows, np.empty(rows[-1]),
+                          errors)
     return errors
 
 

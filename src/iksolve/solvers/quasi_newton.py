@@ -14,6 +14,7 @@ the right Jacobian of the exponential map for quaternion offsets, so it is exact
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from ..model import Model
 from .ccd import Attempt, State, better, evaluate, run_attempts
 from .options import Options
 from .result import Result
+
+if TYPE_CHECKING:
+    from scipy.optimize import OptimizeResult
 
 _SERIES = 1e-4  # below this angle [rad] the exponential map's Jacobian uses its series
 
@@ -102,14 +106,13 @@ class _Monitor:
         self.iterations, self.stall = 0, 0
         self.status: str | None = None
 
-    def __call__(self, intermediate_result: object) -> None:
+    def __call__(self, intermediate_result: OptimizeResult) -> None:
         """Record one iteration; raise StopIteration to stop (status set)."""
-        state = self.problem.state(intermediate_result.x)  # type: ignore[attr-defined]
+        state = self.problem.state(intermediate_result.x)
         self.iterations += 1
         self.history.append(state.history_row())
-        progress = self.best.cost - state.cost
-        self.stall = self.stall + 1 if progress <= self.options.min_progress * self.best.cost \
-            else 0
+        stalled = self.best.cost - state.cost <= self.options.min_progress * self.best.cost
+        self.stall = self.stall + 1 if stalled else 0
         if better(state, self.best, self.options):
             self.best = state
         if state.within(self.options):
