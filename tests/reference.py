@@ -49,6 +49,14 @@ def joint_motion(joint: ik.Joint, q: np.ndarray, leader_q: float | None = None) 
         if joint.revolute:
             return _rot(Rotation.from_rotvec(np.array(joint.axis) * value))
         return _trans(np.array(joint.axis) * value)
+    if isinstance(joint, ik.Channels):
+        out = np.eye(4)
+        for channel, value in zip(joint.channels, q, strict=True):
+            axis = {"x": [1, 0, 0], "y": [0, 1, 0], "z": [0, 0, 1]}[channel[0].lower()]
+            step = (_rot(Rotation.from_rotvec(np.array(axis) * value))
+                    if channel.lower().endswith("rotation") else _trans(np.array(axis) * value))
+            out = out @ step
+        return out
     if isinstance(joint, ik.Custom):
         return np.asarray(joint.transform(q), dtype=float)
     raise TypeError(type(joint))

@@ -7,7 +7,7 @@ from scipy.spatial.transform import Rotation
 import iksolve as ik
 
 JOINT_KINDS = ("fixed", "hinge", "prismatic", "ball", "spherical", "translation", "free",
-               "custom", "mimic")
+               "custom", "mimic", "channels")
 EULER_ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 
 
@@ -39,6 +39,10 @@ def make_joint(kind: str, rng: np.random.Generator, leaders: list[str]) -> ik.Jo
         return ik.Free()
     if kind == "custom":
         return ik.Custom(_helix, 2, lower=-1.0, upper=1.0)
+    if kind == "channels":
+        names = ["Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"]
+        picked = [names[i] for i in rng.permutation(6)[: rng.integers(1, 7)]]
+        return ik.Channels(picked, lower=-1.0, upper=1.0)
     if kind == "mimic" and leaders:
         return ik.Mimic(leaders[rng.integers(len(leaders))], axis=axis,
                         multiplier=rng.uniform(-2, 2), offset=rng.uniform(-0.5, 0.5),

@@ -190,3 +190,20 @@ def test_bad_calls_raise_input_error_naming_the_argument():
         model.jacobian(q, "elbow", point=(1, 2))
     with pytest.raises(ik.InputError, match="dq"):
         model.integrate(q, [np.inf, 0, 0, 0])
+
+
+def test_channel_joint_names_and_order():
+    builder = ik.ModelBuilder()
+    builder.add("Hips", ik.Channels(["Xposition", "Yposition", "Zposition", "Zrotation",
+                                     "Xrotation", "Yrotation"]))
+    model = builder.build()
+    assert model.dof_names[0] == "Hips.Xposition" and model.dof_names[3] == "Hips.Zrotation"
+    q = np.array([1.0, 2.0, 3.0, 0.3, -0.2, 0.5])
+    expected = np.eye(4)
+    expected[:3, 3] = q[:3]
+    from scipy.spatial.transform import Rotation
+
+    expected[:3, :3] = Rotation.from_euler("ZXY", q[3:]).as_matrix()
+    np.testing.assert_allclose(model.fk(q)["Hips"], expected, atol=1e-12)
+    with pytest.raises(ik.ModelError, match="unknown channels"):
+        ik.Channels(["Wrotation"])

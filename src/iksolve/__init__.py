@@ -10,6 +10,7 @@ from .goals import Aim, Distance, Goal, Orientation, Pose, Position
 from .io import load, load_skel, save_skel
 from .joints import (
     Ball,
+    Channels,
     Custom,
     Fixed,
     Free,
@@ -44,6 +45,7 @@ __all__ = [
     "Result",
     "solve",
     "Ball",
+    "Channels",
     "Custom",
     "FormatError",
     "Fixed",

@@ -208,6 +208,52 @@ class Ball(Joint):
         return list(self.order)
 
 
+_CHANNELS = {
+    "xposition": (TRANSLATION, "x"), "yposition": (TRANSLATION, "y"),
+    "zposition": (TRANSLATION, "z"), "xrotation": (ROTATION, "x"),
+    "yrotation": (ROTATION, "y"), "zrotation": (ROTATION, "z"),
+}
+
+
+class Channels(Joint):
+    """A joint made of named channels, multiplied in the order given (BVH's convention).
+
+    ``Channels(["Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation",
+    "Yrotation"])`` moves by ``T(x) T(y) T(z) Rz Rx Ry``; coordinates are in channel order,
+    translations in model units and rotations in radians. DOFs are named ``NAME.<channel>``.
+    """
+
+    kind_name = "channel joint"
+
+    def __init__(
+        self,
+        channels: Sequence[str],
+        lower: Sequence[float] | float = -np.inf,
+        upper: Sequence[float] | float = np.inf,
+        rest: Sequence[float] | float = 0.0,
+        stiffness: Sequence[float] | float = 1.0,
+        name: str | None = None,
+    ):
+        names = list(channels)
+        unknown = [c for c in names if str(c).lower() not in _CHANNELS]
+        if unknown or not names:
+            raise ModelError(f"channel joint: unknown channels {unknown}; known: "
+                             f"{sorted({c.capitalize() for c in _CHANNELS})}")
+        self.nq = self.nv = len(names)
+        self.channels = tuple(names)
+        self._motions = [_CHANNELS[c.lower()] for c in names]
+        self.is_rotational = tuple(kind == ROTATION for kind, _ in self._motions)
+        super().__init__(lower, upper, rest, stiffness, name)
+
+    def primitives(self) -> list[Primitive]:
+        """One primitive per channel, in the order given."""
+        return [Primitive(kind, _AXES[axis], i) for i, (kind, axis) in enumerate(self._motions)]
+
+    def dof_suffixes(self) -> list[str]:
+        """The channel names as given (``Xposition``, ``Zrotation``, ...)."""
+        return list(self.channels)
+
+
 class Translation3(Joint):
     """Three translations [model units] along the joint frame's x, y and z axes."""
 
