@@ -1,8 +1,9 @@
 """Every method on the same goal sets: success rate, median and p95 time, mean iterations.
 
 Goals are FK of random in-limit configurations (so each is reachable), with default options
-(1e-4 units, 1e-3 rad). A method that does not apply to a goal set prints "n/a".
-Run: ``python benchmarks/bench_solvers.py [--goals N]``.
+(1e-4 units, 1e-3 rad). A method that does not apply to a goal set is left out. The
+families that run in Python (ccd, fabrik, lbfgsb) get the first ``--slow-goals`` goals.
+Run: ``python benchmarks/bench_solvers.py [--goals N] [--slow-goals M]``.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ def _leg() -> ik.Model:
     return builder.build()
 
 
+SLOW = ("ccd", "fabrik", "lbfgsb")
 GoalMaker = Callable[[dict[str, np.ndarray]], list[ik.Goal]]
 
 
@@ -68,23 +70,25 @@ def _run(model: ik.Model, goal_sets: list[list[ik.Goal]], method: str) -> tuple[
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--goals", type=int, default=300)
+    parser.add_argument("--slow-goals", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     print(f"{datetime.date.today()}, {platform.machine()}, python {platform.python_version()};"
           f" {args.goals} goals per set, default options")
-    print(f"| {'goals':<14} | {'method':<9} | {'success %':>9} | {'median us':>10} | "
+    print(f"| {'goals':<14} | {'method':<9} | {'n':>4} | {'success %':>9} | {'median us':>10} | "
           f"{'p95 us':>10} | {'mean iter':>9} |")
-    print(f"|{'-' * 16}|{'-' * 11}|{'-' * 11}|{'-' * 12}|{'-' * 12}|{'-' * 11}|")
+    print(f"|{'-' * 16}|{'-' * 11}|{'-' * 6}|{'-' * 11}|{'-' * 12}|{'-' * 12}|{'-' * 11}|")
     for label, model, make in _sets():
         rng = np.random.default_rng(args.seed)
         goal_sets = [make(model.fk(model.random_configuration(rng))) for _ in range(args.goals)]
         for method in METHOD_NAMES:
+            chosen = goal_sets[:args.slow_goals] if method in SLOW else goal_sets
             try:
-                rate, median, p95, iters = _run(model, goal_sets, method)
+                rate, median, p95, iters = _run(model, chosen, method)
             except ik.InputError:
                 continue  # the method does not apply (e.g. inverse on a non-square system)
-            print(f"| {label:<14} | {method:<9} | {rate:>9.1f} | {median:>10.1f} | "
-                  f"{p95:>10.1f} | {iters:>9.1f} |")
+            print(f"| {label:<14} | {method:<9} | {len(chosen):>4} | {rate:>9.1f} | "
+                  f"{median:>10.1f} | {p95:>10.1f} | {iters:>9.1f} |")
 
 
 if __name__ == "__main__":

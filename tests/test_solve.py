@@ -110,7 +110,9 @@ def test_inverse_on_a_square_system_and_error_otherwise():
         ik.solve(ARM, [ik.Position("flange", (0.3, 0, 0.5))], method="inverse")
 
 
-def test_multiple_effectors_on_a_tree_with_a_quaternion_joint():
+@pytest.mark.parametrize(("method", "floor"), [("dls", 28), ("lm", 28), ("cg", 28),
+                                               ("pinv", 28), ("sdls", 25)])
+def test_multiple_effectors_on_a_tree_with_a_quaternion_joint(method, floor):
     builder = ik.ModelBuilder()
     builder.add("root", ik.Spherical())
     for side, x in (("l", -0.2), ("r", 0.2)):
@@ -127,11 +129,11 @@ def test_multiple_effectors_on_a_tree_with_a_quaternion_joint():
         goals = [ik.Position("foot_l", fk["foot_l"][:3, 3]),
                  ik.Position("foot_r", fk["foot_r"][:3, 3]),
                  ik.Orientation("root", fk["root"])]
-        result = ik.solve(model, goals, method="lm", restarts=5)
+        result = ik.solve(model, goals, method=method, restarts=5)
         assert model.within_limits(result.q)
         assert abs(np.linalg.norm(result.q[:4]) - 1) < 1e-12
         reached += result.success
-    assert reached >= 28
+    assert reached >= floor
 
 
 def test_aim_and_distance_goals():
@@ -217,8 +219,9 @@ def test_target_clamp_shortens_steps_but_still_converges():
         ik.solve(ARM, [ik.Position("flange", target)], target_clamp=0.0)
 
 
-@pytest.mark.parametrize("method", ["dls", "lm", "cg"])
-def test_wasp_six_feet_at_once(method, shared_data):
+@pytest.mark.parametrize(("method", "floor"), [("dls", 14), ("lm", 14), ("cg", 14),
+                                               ("pinv", 14), ("sdls", 13)])
+def test_wasp_six_feet_at_once(method, floor, shared_data):
     wasp = ik.load(shared_data / "skel" / "wasp.skel")
     feet = [n for n in wasp.joint_names if n.startswith("knee")]
     assert len(feet) == 6
@@ -228,8 +231,9 @@ def test_wasp_six_feet_at_once(method, shared_data):
         fk = wasp.fk(wasp.random_configuration(rng))
         result = ik.solve(wasp, [ik.Position(f, fk[f][:3, 3]) for f in feet], method=method)
         assert wasp.within_limits(result.q)
+        assert result.success == (result.position_error <= 1e-4)
         reached += result.success
-    assert reached >= 14
+    assert reached >= floor
 
 
 def test_pixel_tolerance_on_a_camera_stops_early_and_keeps_the_screen_error():
