@@ -17,6 +17,7 @@ from .model import Model
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
 ROWS = {POSITION: 3, ORIENTATION: 3, POSE: 6, AIM: 3, DISTANCE: 1}
+_EYE3 = np.eye(3)
 GOAL_FLOATS = 21  # layout: see kernels/goals.py
 
 
@@ -36,7 +37,7 @@ def _rotation(value: np.ndarray, what: str) -> np.ndarray:
     if arr.shape == (4, 4):
         arr = arr[:3, :3]
     rot = _finite(arr, (3, 3), what)
-    if not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+    if np.abs(rot @ rot.T - _EYE3).max() > 1e-6 or np.linalg.det(rot) < 0:
         raise InputError(f"{what} is not a rotation matrix (orthonormal, det +1)")
     return rot
 
@@ -67,7 +68,7 @@ class Goal:
         ints = np.array([self.kind, model.frame_index(self.effector), -1], dtype=np.int64)
         floats = np.zeros(GOAL_FLOATS)
         floats[0:3] = self.point
-        floats[6:15] = np.eye(3).ravel()
+        floats[6:15] = _EYE3.ravel()
         floats[18] = self.weight
         floats[20] = -1.0  # no per-goal position tolerance: use the solve's
         return ints, floats

@@ -76,6 +76,9 @@ def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
            base: str | None, goals_frames: list[int],
            stiffness: np.ndarray | None = None) -> np.ndarray:
     """(nv,) column scale: 1/stiffness for DOFs the solve may move, 0 for frozen ones."""
+    stiffness = model.stiffness if stiffness is None else stiffness
+    if active is None and base is None and not frozen:
+        return 1.0 / stiffness
     mask = np.ones(model.dof_count, dtype=bool)
     if active is not None:
         arr = np.asarray(active, dtype=bool)
@@ -88,7 +91,7 @@ def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
             chains |= model.active_dofs(tip=frame, base=base)
         mask &= chains
     mask &= model.active_dofs(frozen=frozen)
-    return np.where(mask, 1.0 / (model.stiffness if stiffness is None else stiffness), 0.0)
+    return np.where(mask, 1.0 / stiffness, 0.0)
 
 
 def _screen_tolerances(goal_int: np.ndarray, goal_flt: np.ndarray, camera: Camera,

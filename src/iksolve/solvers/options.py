@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -71,7 +72,7 @@ class Options:
     @classmethod
     def from_kwargs(cls, options: dict[str, object]) -> Options:
         """Options from keyword arguments; InputError naming an unknown or bad option."""
-        names = {f.name for f in fields(cls)}
+        names = _OPTION_NAMES
         unknown = sorted(set(options) - names)
         if unknown:
             raise InputError(f"unknown solve option(s) {unknown}; known: {sorted(names)}")
@@ -113,7 +114,7 @@ def _positive(name: str, value: object, allow_zero: bool = False) -> None:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not np.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
+    if not math.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise InputError(f"{name} must be finite and {bound}, got {value!r}")
 
@@ -121,3 +122,6 @@ def _positive(name: str, value: object, allow_zero: bool = False) -> None:
 def _integer(name: str, value: object, minimum: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
+_OPTION_NAMES = frozenset(f.name for f in fields(Options))
