@@ -323,3 +323,27 @@ def test_custom_joint_models_solve_with_lbfgsb_and_errors_are_true():
     assert np.linalg.norm(model.fk(result.q)["tip"][:3, 3] - target) <= 1e-4
     with pytest.raises(ik.InputError, match="custom joints"):
         ik.solve(model, [ik.Position("tip", target)], method="dls")
+
+
+def test_analytic_pole_sets_the_knee_direction():
+    builder = ik.ModelBuilder()
+    builder.add("hip", ik.Ball())
+    builder.add("knee", ik.Hinge((1, 0, 0), lower=0.0, upper=2.8), parent="hip",
+                offset=(0, -0.45, 0))
+    builder.add("ankle", parent="knee", offset=(0, -0.45, 0))
+    leg = builder.build()
+    target = np.array([0.1, -0.7, 0.2])
+    for pole in ((0.0, -0.3, 1.0), (1.0, -0.3, 0.0)):
+        result = ik.solve(leg, [ik.Position("ankle", target)], method="analytic", pole=pole)
+        assert result.success and result.iterations == 1
+        fk = leg.fk(result.q)
+        assert np.linalg.norm(fk["ankle"][:3, 3] - target) < 1e-9
+        knee = fk["knee"][:3, 3]
+        axis = target / np.linalg.norm(target)
+        off_line = knee - (knee @ axis) * axis
+        towards = np.array(pole) - (np.array(pole) @ axis) * axis
+        assert off_line @ towards > 0  # the knee bends toward the pole's side
+        normal = np.cross(axis, towards)
+        assert abs(knee @ normal) < 1e-9  # ... in the plane of hip, pole and target
+    with pytest.raises(ik.InputError, match="pole"):
+        ik.solve(leg, [ik.Position("ankle", target)], method="analytic", pole=(1, 2))

@@ -4,12 +4,13 @@
 3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower `Hinge` (the
 "knee"). The knee angle comes from the law of cosines written for a general hinge (the
 effector and the hip may sit off the knee's plane): ``|E(theta) - H|^2 = c0 + c1*cos(theta -
-psi)`` is solved for the hip-target distance. The swivel is the plane of the current pose:
-the hip then turns the limb so that the effector lies on the hip-target line while the knee
-stays in the plane through the hip, the current knee and the target (on the current knee's
-side). Where the target is out of reach the limb points straight at it (or folds fully when
-it is too close). Exact in one step (to rounding) when the answer is within the limits; an
-answer outside them is clamped and reported (success False).
+psi)`` is solved for the hip-target distance. The swivel is the plane of the current pose, or
+of the `pole` option (a world point the knee should point toward): the hip then turns the
+limb so that the effector lies on the hip-target line while the knee stays in the plane
+through the hip, the current knee (or the pole) and the target, on that side. Where the
+target is out of reach the limb points straight at it (or folds fully when it is too close).
+Exact in one step (to rounding) when the answer is within the limits; an answer outside them
+is clamped and reported (success False).
 """
 
 from __future__ import annotations
@@ -217,17 +218,19 @@ def _unit(v: np.ndarray) -> np.ndarray | None:
 
 
 def _swing(hip: np.ndarray, knee: np.ndarray, effector: np.ndarray,
-           target: np.ndarray) -> np.ndarray:
+           target: np.ndarray, pole: np.ndarray | None = None) -> np.ndarray:
     """The world rotation (3, 3) about the hip that puts the effector on the hip-target line.
 
-    The knee ends in the plane through hip, current knee and target, on the knee's side.
+    The knee ends in the plane through hip, `pole` (default: the current knee) and target, on
+    the pole's side.
     """
     x_s, x_t = _unit(effector - hip), _unit(target - hip)
     if x_s is None or x_t is None:
         return np.eye(3)
     k = knee - hip
+    p = k if pole is None else pole - hip
     y_s = _unit(k - (k @ x_s) * x_s)
-    y_t = _unit(k - (k @ x_t) * x_t)
+    y_t = _unit(p - (p @ x_t) * x_t)
     if y_s is None or y_t is None:  # straight limb, or knee on the target line: shortest arc
         axis, angle = align_axis_angle(x_s, x_t)
         return axis_angle_matrix(axis, angle)
@@ -274,8 +277,9 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     q[unit.coord] = _knee_angle(model, state0, unit.coord, terms,
                                 float(np.linalg.norm(target - hip_point)))
     bent = evaluate(model, q, goal_int, goal_flt)
+    pole = None if options.pole is None else np.asarray(options.pole, dtype=float)
     turn = _swing(hip_point, bent.col_point[unit.column],
-                  world_points(bent, goal_int, goal_flt)[0], target)
+                  world_points(bent, goal_int, goal_flt)[0], target, pole)
     answer = evaluate(model, turn_joint(model, bent, hip, turn, scale), goal_int, goal_flt)
     status = "converged" if answer.within(options) else "local_minimum"
     return finish(model, goal_int, goal_flt, answer.q, options, "analytic", status, 1,

@@ -47,6 +47,8 @@ class Options:
             stiffer DOFs move less): "bone_length" (default) multiplies each joint's own
             stiffness by `Model.bone_length_stiffness`; "joints" uses the joints' own
             stiffness only; or an (nv,) array of positive values.
+        pole: (3,) world point the knee (elbow) of an ``analytic`` two-bone solve points
+            toward (the swivel); None: keep the current plane of the limb.
     """
 
     tolerance: float = 1e-4
@@ -68,6 +70,7 @@ class Options:
     pixel_tolerance: float = 1.0
     fallback: str | None = None
     stiffness: str | np.ndarray = "bone_length"
+    pole: np.ndarray | None = None
 
     @classmethod
     def from_kwargs(cls, options: dict[str, object]) -> Options:
@@ -96,6 +99,10 @@ class Options:
             values = np.asarray(self.stiffness, dtype=float)
             if values.ndim != 1 or not np.isfinite(values).all() or (values <= 0).any():
                 raise InputError("stiffness array must be 1-D, finite and > 0")
+        if self.pole is not None:
+            pole = np.asarray(self.pole, dtype=float)
+            if pole.shape != (3,) or not np.isfinite(pole).all():
+                raise InputError(f"pole must be a finite 3-vector, got {self.pole!r}")
         if self.target_clamp is not None:
             _positive("target_clamp", self.target_clamp)
         for name in ("damping", "time_limit"):
