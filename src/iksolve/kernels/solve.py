@@ -30,6 +30,7 @@ from .steps import (
     TRANSPOSE,
     cg_step,
     damped_step,
+    dot,
     inverse_step,
     null_space_pull,
     sdls_step,
@@ -238,7 +239,7 @@ def solve(
         forward_kinematics(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
                            world, col_axis, col_point)
         evaluate_goals(world, goal_int, goal_flt, rows, e, errors)
-        cost = 0.5 * (e @ e)
+        cost = 0.5 * dot(e, e)
         damping_sq = fparams[F_DAMPING] ** 2
         status = MAX_ITERATIONS
         stall = 0
@@ -299,7 +300,7 @@ def solve(
             forward_kinematics(q_new, joint_int, origin, prim_int, prim_flt, no_custom,
                                no_custom, t_world, t_axis, t_point)
             evaluate_goals(t_world, goal_int, goal_flt, rows, t_e, t_errors)
-            t_cost = 0.5 * (t_e @ t_e)
+            t_cost = 0.5 * dot(t_e, t_e)
             total += 1
             accept = True
             if method == LM:

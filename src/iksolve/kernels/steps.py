@@ -14,6 +14,40 @@ INVERSE, PINV, TRANSPOSE, DLS, SDLS, LM, CG = 0, 1, 2, 3, 4, 5, 6
 _SINGULAR = 1e-12
 
 
+@njit(cache=True, inline="always")
+def dot(a: np.ndarray, b: np.ndarray) -> float:
+    """Dot product of 1-D arrays without a BLAS call (at small sizes its overhead dominates)."""
+    acc = 0.0
+    for i in range(a.shape[0]):
+        acc += a[i] * b[i]
+    return acc
+
+
+@njit(cache=True)
+def matvec(jac: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """J x (m,) for J (m, n), without BLAS."""
+    m, n = jac.shape
+    out = np.zeros(m)
+    for i in range(m):
+        acc = 0.0
+        for j in range(n):
+            acc += jac[i, j] * x[j]
+        out[i] = acc
+    return out
+
+
+@njit(cache=True)
+def rmatvec(jac: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """J^T y (n,) for J (m, n), without BLAS."""
+    m, n = jac.shape
+    out = np.zeros(n)
+    for i in range(m):
+        yi = y[i]
+        for j in range(n):
+            out[j] += jac[i, j] * yi
+    return out
+
+
 @njit(cache=True)
 def svd_solve(jac: np.ndarray, e: np.ndarray, cut: float) -> np.ndarray:
     """Pseudo-inverse step sum over s_i > cut * s_max of (u_i . e / s_i) v_i."""
@@ -23,7 +57,7 @@ def svd_solve(jac: np.ndarray, e: np.ndarray, cut: float) -> np.ndarray:
         return out
     for i in range(s.shape[0]):
         if s[i] > cut * s[0]:
-            out += (u[:, i] @ e) / s[i] * vt[i]
+            out += dot(u[:, i], e) / s[i] * vt[i]
     return out
 
 
@@ -39,12 +73,12 @@ def inverse_step(jac: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, bool]:
 @njit(cache=True)
 def transpose_step(jac: np.ndarray, e: np.ndarray) -> np.ndarray:
     """Alpha J^T e with the optimal alpha = <e, J J^T e> / |J J^T e|^2."""
-    grad = jac.T @ e
-    jg = jac @ grad
-    denom = jg @ jg
+    grad = rmatvec(jac, e)
+    jg = matvec(jac, grad)
+    denom = dot(jg, jg)
     if denom <= 1e-300:
         return np.zeros(jac.shape[1])
-    return (e @ jg) / denom * grad
+    return dot(e, jg) / denom * grad
 
 
 @njit(cache=True)
@@ -107,7 +141,7 @@ def damped_step(jac: np.ndarray, e: np.ndarray, damping_sq: float) -> np.ndarray
     a = jac.T @ jac
     for v in range(n):
         a[v, v] += damping_sq
-    return cholesky_solve(a, jac.T @ e)
+    return cholesky_solve(a, rmatvec(jac, e))
 
 
 @njit(cache=True)
@@ -116,21 +150,21 @@ def cg_step(jac: np.ndarray, e: np.ndarray, iterations: int) -> np.ndarray:
     n = jac.shape[1]
     x = np.zeros(n)
     r = e.copy()
-    s = jac.T @ r
+    s = rmatvec(jac, r)
     p = s.copy()
-    gamma = s @ s
+    gamma = dot(s, s)
     for _ in range(iterations):
         if gamma <= 1e-300:
             break
-        qv = jac @ p
-        denom = qv @ qv
+        qv = matvec(jac, p)
+        denom = dot(qv, qv)
         if denom <= 1e-300:
             break
         alpha = gamma / denom
         x += alpha * p
         r -= alpha * qv
-        s = jac.T @ r
-        new_gamma = s @ s
+        s = rmatvec(jac, r)
+        new_gamma = dot(s, s)
         p = s + (new_gamma / gamma) * p
         gamma = new_gamma
     return x
@@ -169,7 +203,7 @@ def sdls_step(jac: np.ndarray, e: np.ndarray, blocks: np.ndarray, gamma_max: flo
     for i in range(s.shape[0]):
         if s[i] <= _SINGULAR * s[0]:
             continue
-        alpha = u[:, i] @ e
+        alpha = dot(u[:, i], e)
         n_i = 0.0
         for b in range(blocks.shape[0] - 1):
             acc = 0.0
@@ -191,4 +225,4 @@ def sdls_step(jac: np.ndarray, e: np.ndarray, blocks: np.ndarray, gamma_max: flo
 @njit(cache=True)
 def null_space_pull(jac: np.ndarray, z: np.ndarray) -> np.ndarray:
     """(I - J^+ J) z: the part of a secondary motion z that leaves the goals unchanged."""
-    return z - svd_solve(jac, jac @ z, 1e-9)
+    return z - svd_solve(jac, matvec(jac, z), 1e-9)
