@@ -23,11 +23,14 @@ from .joints import (
 )
 from .model import Model, ModelBuilder, Node
 from .solvers import Options, Result, solve
+from .solvers.batch import BatchResult, solve_batch
 from .solvers.nonlinear import NonlinearResult, solve_nonlinear
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BatchResult",
+    "solve_batch",
     "NonlinearResult",
     "solve_nonlinear",
     "Camera",

@@ -16,7 +16,7 @@ from .ccd import solve_ccd
 from .fabrik import solve_fabrik
 from .jacobian import METHODS as JACOBIAN_METHODS
 from .jacobian import goal_errors, solve_jacobian, within_tolerance
-from .options import Options
+from .options import Options, stiffness_of
 from .quasi_newton import solve_lbfgsb
 from .result import STATUSES, Result
 
@@ -58,18 +58,6 @@ def _start(model: Model, q0: Sequence[float] | np.ndarray | None) -> np.ndarray:
     if q0 is None:
         return model.rest_pose()
     return model.clamp(model.check_config(q0, "q0"))
-
-
-def _stiffness(model: Model, choice: str | np.ndarray) -> np.ndarray:
-    """(nv,) per-DOF stiffness for the `stiffness` option."""
-    if isinstance(choice, str):
-        if choice == "joints":
-            return model.stiffness
-        return model.stiffness * model.bone_length_stiffness
-    values = np.asarray(choice, dtype=float)
-    if values.shape != (model.dof_count,):
-        raise InputError(f"stiffness must have shape ({model.dof_count},), got {values.shape}")
-    return values
 
 
 def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
@@ -153,7 +141,7 @@ def solve(
         return _solve_chains(model, goal_int, goal_flt, start, method, opts, active, frozen,
                              base)
     scale = _scale(model, active, frozen, base, [int(f) for f in goal_int[:, 1]],
-                   _stiffness(model, opts.stiffness))
+                   stiffness_of(model, opts.stiffness))
     return _with_fallback(model, goal_int, goal_flt, start, method, opts, scale)
 
 
@@ -165,7 +153,7 @@ def _solve_chains(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
     iterations, elapsed, histories, last = 0, 0.0, [], None
     for g in range(goal_int.shape[0]):
         scale = _scale(model, active, frozen, base, [int(goal_int[g, 1])],
-                       _stiffness(model, opts.stiffness))
+                       stiffness_of(model, opts.stiffness))
         last = _with_fallback(model, goal_int[g:g + 1], goal_flt[g:g + 1], q, method, opts,
                               scale)
         q, iterations, elapsed = last.q, iterations + last.iterations, elapsed + last.time

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..camera import Camera
 from ..errors import InputError
+from ..model import Model
 
 
 @dataclass
@@ -129,6 +130,18 @@ def _positive(name: str, value: object, allow_zero: bool = False) -> None:
 def _integer(name: str, value: object, minimum: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
+def stiffness_of(model: Model, choice: str | np.ndarray) -> np.ndarray:
+    """(nv,) per-DOF stiffness for the `stiffness` option."""
+    if isinstance(choice, str):
+        if choice == "joints":
+            return model.stiffness
+        return model.stiffness * model.bone_length_stiffness
+    values = np.asarray(choice, dtype=float)
+    if values.shape != (model.dof_count,):
+        raise InputError(f"stiffness must have shape ({model.dof_count},), got {values.shape}")
+    return values
 
 
 _OPTION_NAMES = frozenset(f.name for f in fields(Options))

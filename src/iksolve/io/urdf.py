@@ -1,0 +1,615 @@
+"""Reader of URDF robot descriptions (``.urdf``): one model frame per link.
+
+The values are parsed by `yourdfpy`_, the maintained pure-Python URDF parser (typed
+dataclasses, origins composed as the spec says, no ROS or C++ toolchain; ``urdfpy`` is
+unmaintained and ``urdf_parser_py`` is tied to ROS). yourdfpy has no line numbers, raises
+bare ``KeyError``/``AttributeError``/``ValueError`` on broken input and silently re-reads
+malformed XML in recovery mode, so the file is first parsed strictly with lxml and every
+element the model uses is checked there: errors name the file, the line and the element.
+yourdfpy then gets only the kinematic part of the file (link names and joints; no visual,
+collision, inertial, material, transmission or gazebo content), loaded without a scene
+graph, so meshes are never opened and a typo in geometry does not stop a kinematic load.
+yourdfpy (and trimesh under it) is imported on first use, keeping ``import iksolve`` fast.
+
+How a file becomes a model:
+    * Each link is a frame named as the link. Its joint is the URDF joint whose child is
+      the link; the frame's origin is that joint's ``<origin>``: ``T(xyz) · Rz(yaw) ·
+      Ry(pitch) · Rx(roll)`` (fixed-axis roll-pitch-yaw), identity when absent. The root
+      link is `Fixed` at the identity.
+    * Frames are depth-first, children in the order the file lists their joints; DOFs are
+      named as the URDF joints.
+    * ``revolute``: `Hinge` with its limits; ``continuous``: `Hinge` without limits (one
+      angle, not pinocchio's (cos, sin) pair); ``prismatic``: `Prismatic`; ``fixed``:
+      `Fixed`; ``floating``: `Free` (coordinates x y z, then quaternion w x y z);
+      ``planar``: `Planar`, one frame, compiled like every joint but `Custom`.
+    * Axes default to (1, 0, 0) and are normalised. ``<limit>`` is required for revolute
+      and prismatic joints; a missing ``lower``/``upper`` is 0, as the spec says. Limits
+      of continuous, floating and planar joints are not used.
+    * A ``<mimic>`` joint becomes `Mimic`, following the leader joint's child link
+      (``multiplier * q_leader + offset``); a chain of mimics is collapsed onto its first
+      actuated joint. A follower whose leader is cut away by ``base``/``tip`` moves on
+      its own, as an ordinary joint with its own limits.
+    * ``base``/``tip`` keep one chain: the links from ``base`` down to ``tip``; ``base``
+      becomes the root at the identity (the joint above it is dropped). ``base`` alone
+      keeps its whole subtree, ``tip`` alone the chain from the root.
+    * XML safety: internal entities are expanded, external ones are refused, nothing is
+      fetched from the network.
+"""
+
+from __future__ import annotations
+
+import difflib
+import io
+import math
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from lxml import etree
+
+from ..errors import FormatError, InputError, ModelError
+from ..joints import ROTATION, TRANSLATION, Fixed, Free, Hinge, Joint, Mimic, Primitive, Prismatic
+from ..model import Model, ModelBuilder
+
+if TYPE_CHECKING:
+    import yourdfpy
+
+MAX_BYTES = 64 * 2**20
+"""Largest file (bytes) or text (characters) the reader accepts."""
+
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+"""The URDF joint types."""
+
+_SCALAR = ("revolute", "continuous", "prismatic")
+_USES_AXIS = (*_SCALAR, "planar")
+_NEEDS_LIMIT = ("revolute", "prismatic")
+# Joint children and attributes handed to yourdfpy; the numbers each attribute holds.
+_KINEMATIC = {
+    "parent": {"link": 0},
+    "child": {"link": 0},
+    "origin": {"xyz": 3, "rpy": 3},
+    "axis": {"xyz": 3},
+    "limit": {"lower": 1, "upper": 1},
+    "mimic": {"joint": 0, "multiplier": 1, "offset": 1},
+}
+
+
+class Planar(Joint):
+    """Motion in the plane normal to a unit `axis` n: translations along u and v, then a turn.
+
+    ``M(q) = T(q0 · u + q1 · v) · R_n(q2)``; (u, v, n) is right-handed, u being the
+    coordinate axis least aligned with n projected onto the plane (so n = z gives u = x,
+    v = y, as in pinocchio's planar joint). Translations in model units, the angle in
+    radians; no limits. DOFs are named ``NAME.x``, ``NAME.y`` (along u, v) and ``NAME.rz``.
+    """
+
+    nq = nv = 3
+    kind_name = "planar joint"
+    is_rotational = (False, False, True)
+
+    def __init__(self, axis: Sequence[float] = (0.0, 0.0, 1.0), name: str | None = None):
+        super().__init__(name=name)
+        self.frame = _plane_frame(axis)
+
+    def primitives(self) -> list[Primitive]:
+        """Translations along u and v, then a rotation about n."""
+        u, v, n = (tuple(float(c) for c in self.frame[:, k]) for k in range(3))
+        return [Primitive(TRANSLATION, u, 0), Primitive(TRANSLATION, v, 1),
+                Primitive(ROTATION, n, 2)]
+
+    def dof_suffixes(self) -> list[str]:
+        """``x``, ``y`` (in-plane) and ``rz`` (about the normal)."""
+        return ["x", "y", "rz"]
+
+
+def _plane_frame(axis: Sequence[float]) -> np.ndarray:
+    """(3, 3) rotation whose columns are u, v and the unit normal n of a planar joint.
+
+    Raises:
+        ModelError: the axis is not a finite non-zero 3-vector.
+    """
+    normal = np.asarray(axis, dtype=float)
+    norm = float(np.linalg.norm(normal)) if normal.shape == (3,) else 0.0
+    if not (math.isfinite(norm) and norm > 1e-12):
+        raise ModelError(f"planar joint axis must be a finite non-zero 3-vector, got {axis!r}")
+    normal = normal / norm
+    u = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    u = u - (u @ normal) * normal
+    u /= np.linalg.norm(u)
+    return np.column_stack([u, np.cross(normal, u), normal])
+
+
+@dataclass(frozen=True)
+class _Mimic:
+    """A ``<mimic>``: the leader joint's name and ``q = multiplier * q_leader + offset``."""
+
+    leader: str
+    multiplier: float
+    offset: float
+
+
+@dataclass(frozen=True)
+class _Joint:
+    """One URDF joint as yourdfpy parsed it, with the line of its element.
+
+    Attributes:
+        name, kind, parent, child: the joint's name, type and link names.
+        origin: (4, 4) parent-link-to-joint transform.
+        axis: (3,) axis in the joint frame, as written (joints normalise it).
+        lower, upper: limits [rad or model units], -inf/inf where none apply.
+        mimic: the ``<mimic>`` or None.
+        line: 1-based line of the ``<joint>`` element.
+    """
+
+    name: str
+    kind: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    axis: np.ndarray
+    lower: float
+    upper: float
+    mimic: _Mimic | None
+    line: int
+
+
+class _Source:
+    """The file being read: its name for messages and the errors that point into it."""
+
+    def __init__(self, path: str | None):
+        self.path = path
+
+    def error(self, reason: str, element: etree._Element | None = None) -> FormatError:
+        """A FormatError at `element`'s line (or at no line)."""
+        return FormatError(reason, self.path, None if element is None else element.sourceline)
+
+
+def _hint(name: str, names: Iterable[str]) -> str:
+    """', did you mean ...?' for the closest of `names`, or ''."""
+    best = difflib.get_close_matches(name, list(names), n=1)
+    return f" (did you mean {best[0]!r}?)" if best else ""
+
+
+def _describe(element: etree._Element) -> str:
+    """``<tag name='...'>`` (or ``<tag>``) for messages."""
+    name = element.get("name")
+    return f"<{element.tag} name={name!r}>" if name is not None else f"<{element.tag}>"
+
+
+# ----------------------------------------------------------------- XML and validation
+def _parse_xml(data: bytes, source: _Source, encoding: str | None) -> etree._Element:
+    """The root element of the XML document `data`, parsed strictly.
+
+    Args:
+        data: the document's bytes.
+        source: the file, for messages.
+        encoding: force this encoding, or None to follow the XML declaration.
+
+    Raises:
+        FormatError: the XML is malformed (at the line lxml reports).
+    """
+    parser = etree.XMLParser(encoding=encoding, resolve_entities="internal", no_network=True,
+                             load_dtd=False, remove_comments=True, remove_pis=True)
+    try:
+        return etree.fromstring(data, parser)
+    except etree.XMLSyntaxError as err:
+        raise FormatError(f"malformed XML: {err.msg}", source.path, err.lineno) from err
+
+
+def _numbers(element: etree._Element, attribute: str, count: int,
+             source: _Source) -> list[float]:
+    """The `count` numbers of `element`'s `attribute` (NaN refused, inf allowed here).
+
+    Raises:
+        FormatError: a word that is not a number, NaN, or the wrong count.
+    """
+    text = element.get(attribute, "")
+    try:
+        values = [float(word) for word in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != count or any(math.isnan(v) for v in values):
+        raise source.error(f"{_describe(element)}: {attribute}={text!r} must be {count} "
+                           f"number{'s' if count > 1 else ''}", element)
+    return values
+
+
+def _check_attributes(joint: etree._Element, source: _Source) -> None:
+    """Check the numbers of a joint's kinematic children (finite but for limits).
+
+    Raises:
+        FormatError: a bad number, a zero axis on a moving joint, or lower > upper.
+    """
+    name = joint.get("name")
+    for tag, attributes in _KINEMATIC.items():
+        part = joint.find(tag)
+        if part is None:
+            continue
+        for attribute, count in attributes.items():
+            if count and part.get(attribute) is not None:
+                values = _numbers(part, attribute, count, source)
+                if tag != "limit" and not all(math.isfinite(v) for v in values):
+                    raise source.error(f"joint {name!r}: <{tag} {attribute}> must be finite",
+                                       part)
+    axis = joint.find("axis")
+    if axis is not None and joint.get("type") in _USES_AXIS and axis.get("xyz") is not None:
+        if math.hypot(*_numbers(axis, "xyz", 3, source)) < 1e-12:
+            raise source.error(f"joint {name!r}: <axis xyz> must not be zero", axis)
+    limit = joint.find("limit")
+    if limit is not None:
+        lower, upper = (_numbers(limit, a, 1, source)[0] if limit.get(a) is not None else 0.0
+                        for a in ("lower", "upper"))
+        if lower > upper:
+            raise source.error(f"joint {name!r}: <limit> has lower > upper: {lower} > {upper}",
+                               limit)
+
+
+def _check_joint(joint: etree._Element, links: dict[str, etree._Element],
+                 source: _Source) -> None:
+    """Check one ``<joint>``: name, type, parent and child links, numbers, limits.
+
+    Raises:
+        FormatError: naming the joint, at the line of the offending element.
+    """
+    name = joint.get("name")
+    if not name:
+        raise source.error("<joint> needs a name", joint)
+    kind = joint.get("type")
+    if kind not in JOINT_TYPES:
+        what = "has no type" if kind is None else f"has unknown type {kind!r}"
+        raise source.error(f"joint {name!r} {what}; URDF joint types: {', '.join(JOINT_TYPES)}",
+                           joint)
+    for tag in ("parent", "child"):
+        part = joint.find(tag)
+        if part is None:
+            raise source.error(f"joint {name!r} has no <{tag}> element", joint)
+        link = part.get("link")
+        if not link:
+            raise source.error(f"joint {name!r}: <{tag}> needs a link attribute", part)
+        if link not in links:
+            raise source.error(f"joint {name!r}: <{tag} link={link!r}> names no <link>"
+                               f"{_hint(link, links)}", part)
+    if kind in _NEEDS_LIMIT and joint.find("limit") is None:
+        raise source.error(f"joint {name!r} is {kind} and needs a <limit> element", joint)
+    _check_attributes(joint, source)
+
+
+def _unique(elements: list[etree._Element], what: str,
+            source: _Source) -> dict[str, etree._Element]:
+    """`elements` by name, in file order.
+
+    Raises:
+        FormatError: an element without a name, or a name used twice.
+    """
+    by_name: dict[str, etree._Element] = {}
+    for element in elements:
+        name = element.get("name")
+        if not name:
+            raise source.error(f"<{what}> needs a name", element)
+        if name in by_name:
+            raise source.error(f"{what} {name!r} is defined twice (first at line "
+                               f"{by_name[name].sourceline})", element)
+        by_name[name] = element
+    return by_name
+
+
+def _check_document(root: etree._Element, source: _Source) -> tuple[
+        dict[str, etree._Element], dict[str, etree._Element]]:
+    """Check the ``<robot>`` element, its links and joints; they by name, in file order.
+
+    Raises:
+        FormatError: another root element, no link, or a bad link, joint or mimic.
+    """
+    if root.tag != "robot":
+        raise source.error(f"the root element must be <robot>, got <{root.tag}>", root)
+    links = _unique(root.findall("link"), "link", source)
+    if not links:
+        raise source.error("<robot> has no <link>", root)
+    joints = _unique(root.findall("joint"), "joint", source)
+    for joint in joints.values():
+        _check_joint(joint, links, source)
+    for joint in joints.values():
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            _check_mimic(joint, mimic, joints, source)
+    return links, joints
+
+
+def _check_mimic(joint: etree._Element, mimic: etree._Element,
+                 joints: dict[str, etree._Element], source: _Source) -> None:
+    """Check a ``<mimic>``: 1-DOF follower and leader, no mimic loop.
+
+    Raises:
+        FormatError: at the ``<mimic>`` element.
+    """
+    name, leader = joint.get("name"), mimic.get("joint")
+    if joint.get("type") not in _SCALAR:
+        raise source.error(f"joint {name!r}: a {joint.get('type')} joint cannot mimic", mimic)
+    if not leader:
+        raise source.error(f"joint {name!r}: <mimic> needs a joint attribute", mimic)
+    seen = [name]
+    while leader is not None:
+        if leader not in joints:
+            raise source.error(f"joint {name!r}: <mimic joint={leader!r}> names no <joint>"
+                               f"{_hint(leader, joints)}", mimic)
+        if joints[leader].get("type") not in _SCALAR:
+            raise source.error(f"joint {name!r} mimics {leader!r}, a {joints[leader].get('type')}"
+                               " joint; a leader must be revolute, continuous or prismatic",
+                               mimic)
+        if leader in seen:
+            raise source.error(f"mimic joints {' -> '.join([*seen, leader])} form a loop", mimic)
+        seen.append(leader)
+        follows = joints[leader].find("mimic")
+        leader = None if follows is None else follows.get("joint")
+
+
+# ----------------------------------------------------------------- yourdfpy
+def _kinematic_copy(root: etree._Element, links: Iterable[str],
+                    joints: Iterable[etree._Element]) -> bytes:
+    """A ``<robot>`` of the link names and the joints' kinematic elements, serialised."""
+    robot = etree.Element("robot", name=root.get("name") or "robot")
+    for name in links:
+        etree.SubElement(robot, "link", name=name)
+    for joint in joints:
+        copy = etree.SubElement(robot, "joint", name=joint.get("name"), type=joint.get("type"))
+        for tag, attributes in _KINEMATIC.items():
+            part = joint.find(tag)
+            if part is not None:
+                etree.SubElement(copy, tag, {a: part.get(a) for a in attributes
+                                             if part.get(a) is not None})
+    return etree.tostring(robot)
+
+
+def _read_joints(root: etree._Element, links: dict[str, etree._Element],
+                 joints: dict[str, etree._Element], source: _Source) -> list[_Joint]:
+    """The checked joints as yourdfpy parses them, in file order.
+
+    Raises:
+        FormatError: yourdfpy refuses what the checks let through (names the file only).
+    """
+    import yourdfpy
+
+    data = _kinematic_copy(root, links, joints.values())
+    try:
+        robot = yourdfpy.URDF.load(io.BytesIO(data), build_scene_graph=False,
+                                   load_meshes=False, load_collision_meshes=False).robot
+    except (yourdfpy.URDFError, ValueError, KeyError, AttributeError, TypeError) as err:
+        raise source.error(f"yourdfpy cannot read the joints: {err!r}") from err
+    return [_joint_record(spec, element.sourceline)
+            for spec, element in zip(robot.joints, joints.values(), strict=True)]
+
+
+def _joint_record(spec: yourdfpy.Joint, line: int) -> _Joint:
+    """A `_Joint` from yourdfpy's parse, with URDF's defaults filled in."""
+    lower, upper = -np.inf, np.inf
+    if spec.type in _NEEDS_LIMIT:
+        lower = 0.0 if spec.limit.lower is None else spec.limit.lower
+        upper = 0.0 if spec.limit.upper is None else spec.limit.upper
+    mimic = None if spec.mimic is None else _Mimic(spec.mimic.joint, float(spec.mimic.multiplier),
+                                                   float(spec.mimic.offset))
+    return _Joint(spec.name, spec.type, spec.parent, spec.child,
+                  np.eye(4) if spec.origin is None else np.asarray(spec.origin, dtype=float),
+                  np.asarray(spec.axis, dtype=float), float(lower), float(upper), mimic, line)
+
+
+# ----------------------------------------------------------------- the tree
+@dataclass(frozen=True)
+class _Tree:
+    """The links as a tree.
+
+    Attributes:
+        root: the root link.
+        above: for each non-root link, the joint whose child it is.
+        below: for each link, the joints whose parent it is, in file order.
+    """
+
+    root: str
+    above: dict[str, _Joint]
+    below: dict[str, list[_Joint]]
+
+
+def _tree(links: dict[str, etree._Element], joints: list[_Joint], source: _Source) -> _Tree:
+    """The tree of `links` joined by `joints`.
+
+    Raises:
+        FormatError: a link that is the child of two joints, no root or two roots, or
+            joints forming a loop.
+    """
+    above: dict[str, _Joint] = {}
+    below: dict[str, list[_Joint]] = {name: [] for name in links}
+    for joint in joints:
+        if joint.child in above:
+            first = above[joint.child]
+            raise FormatError(f"joint {joint.name!r}: link {joint.child!r} is already the child "
+                              f"of joint {first.name!r} (line {first.line}); a link has one "
+                              "parent", source.path, joint.line)
+        above[joint.child] = joint
+        below[joint.parent].append(joint)
+    roots = [name for name in links if name not in above]
+    if len(roots) > 1:
+        raise source.error(f"two root links, {roots[0]!r} (line {links[roots[0]].sourceline}) "
+                           f"and {roots[1]!r}: a URDF holds one tree; join them with a joint",
+                           links[roots[1]])
+    if not roots:
+        raise FormatError("every link is the child of a joint: the joints form a loop",
+                          source.path, joints[0].line)
+    tree = _Tree(roots[0], above, below)
+    reached = set(_subtree(tree, tree.root))
+    stuck = [name for name in links if name not in reached]
+    if stuck:
+        raise FormatError(f"links {stuck} form a loop: they do not reach the root link "
+                          f"{tree.root!r}", source.path, above[stuck[0]].line)
+    return tree
+
+
+def _subtree(tree: _Tree, top: str) -> list[str]:
+    """`top` and the links below it, depth-first."""
+    out, stack = [], [top]
+    while stack:
+        link = stack.pop()
+        out.append(link)
+        stack.extend(joint.child for joint in reversed(tree.below[link]))
+    return out
+
+
+def _kept_links(tree: _Tree, base: str | None, tip: str | None, source: _Source) -> set[str]:
+    """The links of the chain `base` -> `tip` (defaults: the root, the whole subtree).
+
+    Raises:
+        InputError: an unknown link name, or `base` is not above `tip`.
+    """
+    where = f" in {source.path or '<text>'}"
+    for argument, link in (("base", base), ("tip", tip)):
+        if link is not None and link not in tree.below:
+            raise InputError(f"{argument}: unknown link {link!r}{where}"
+                             f"{_hint(str(link), tree.below)}")
+    top = tree.root if base is None else base
+    if tip is None:
+        return set(_subtree(tree, top))
+    chain = [tip]
+    while chain[-1] != top:
+        if chain[-1] == tree.root:
+            raise InputError(f"no chain from base {top!r} to tip {tip!r}{where}: the base is "
+                             "not above the tip")
+        chain.append(tree.above[chain[-1]].parent)
+    return set(chain)
+
+
+# ----------------------------------------------------------------- the model
+def _leader(joint: _Joint, by_name: dict[str, _Joint],
+            moving: set[str]) -> tuple[_Joint, float, float] | None:
+    """The actuated joint `joint` follows, with the collapsed multiplier and offset.
+
+    Walks the mimic chain while each leader is in `moving` (the joints kept in the
+    model); None when `joint` itself is not a follower there.
+    """
+    multiplier, offset, current = 1.0, 0.0, joint
+    while current.mimic is not None and current.mimic.leader in moving:
+        offset += multiplier * current.mimic.offset
+        multiplier *= current.mimic.multiplier
+        current = by_name[current.mimic.leader]
+    return None if current is joint else (current, multiplier, offset)
+
+
+def _model_joint(joint: _Joint, leader: tuple[_Joint, float, float] | None) -> Joint:
+    """The iksolve joint of a URDF joint (a `Mimic` when `leader` is given)."""
+    if leader is not None:
+        followed, multiplier, offset = leader
+        return Mimic(followed.child, joint.axis, multiplier, offset,
+                     revolute=joint.kind != "prismatic")
+    if joint.kind in ("revolute", "continuous"):
+        return Hinge(joint.axis, joint.lower, joint.upper, name=joint.name)
+    if joint.kind == "prismatic":
+        return Prismatic(joint.axis, joint.lower, joint.upper, name=joint.name)
+    if joint.kind == "floating":
+        return Free(name=joint.name)
+    if joint.kind == "planar":
+        return Planar(joint.axis, name=joint.name)
+    return Fixed()
+
+
+def _build(joints: list[_Joint], kept: set[str], root: str, name: str,
+           source: _Source) -> Model:
+    """The model of the `kept` links, `root` at the identity.
+
+    Raises:
+        FormatError: a joint the model refuses (at the joint's line).
+    """
+    used = [joint for joint in joints if joint.child in kept and joint.child != root]
+    by_name = {joint.name: joint for joint in joints}
+    moving = {joint.name for joint in used}
+    builder = ModelBuilder(name)
+    builder.add(root, Fixed())
+    for joint in used:
+        try:
+            builder.add(joint.child, _model_joint(joint, _leader(joint, by_name, moving)),
+                        parent=joint.parent, origin=joint.origin)
+        except ModelError as err:
+            raise FormatError(f"joint {joint.name!r}: {err}", source.path, joint.line) from err
+    return builder.build()
+
+
+def _model(root: etree._Element, source: _Source, base: str | None,
+           tip: str | None) -> Model:
+    """The model of a parsed URDF document (see `read_urdf`)."""
+    links, joint_elements = _check_document(root, source)
+    joints = _read_joints(root, links, joint_elements, source)
+    tree = _tree(links, joints, source)
+    kept = _kept_links(tree, base, tip, source)
+    name = Path(source.path).stem if source.path else root.get("name") or "urdf"
+    return _build(joints, kept, tree.root if base is None else base, name, source)
+
+
+def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
+              tip: str | None = None) -> Model:
+    """Parse URDF text into a model with one frame per link.
+
+    Args:
+        text: the document (its XML encoding declaration, if any, is ignored).
+        path: file name used in messages and, by its stem, as the model name (default
+            the robot's name).
+        base: link that becomes the root (at the identity); default the URDF root.
+        tip: keep only the chain from `base` to this link; default the whole subtree.
+
+    Returns:
+        The model: frames named as links, DOFs named as joints, depth-first in file order.
+
+    Raises:
+        InputError: `text` is not a string; `base` or `tip` is not a link, or `base` is not
+            above `tip`.
+        FormatError: malformed XML, text over `MAX_BYTES`, a root element other than
+            ``<robot>``, no link, a link or joint without a name or defined twice, an
+            unknown joint type, a missing or unknown parent or child link, a bad number,
+            a zero axis, a revolute or prismatic joint without ``<limit>``, limits with
+            lower > upper, a link with two parents, two roots, a loop, or a mimic of an
+            unknown, non-scalar or looping joint. The message starts ``path:line:`` and
+            names the element.
+    """
+    if not isinstance(text, str):
+        raise InputError(f"text must be a str, got {type(text).__name__}")
+    source = _Source(path)
+    if len(text) > MAX_BYTES:
+        raise source.error(f"text longer than {MAX_BYTES} characters")
+    return _model(_parse_xml(text.encode("utf-8"), source, "utf-8"), source, base, tip)
+
+
+def _read_bytes(path: Path, source: _Source) -> bytes:
+    """The bytes of a file of at most `MAX_BYTES`.
+
+    Raises:
+        FormatError: the file is missing, unreadable or too large.
+    """
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_BYTES + 1)
+    except FileNotFoundError as err:
+        raise source.error("no such file") from err
+    except OSError as err:
+        raise source.error(f"cannot read file: {err.strerror or err}") from err
+    if len(data) > MAX_BYTES:
+        raise source.error(f"file larger than {MAX_BYTES} bytes")
+    return data
+
+
+def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
+              tip: str | None = None) -> Model:
+    """Read a ``.urdf`` file; the model is named after the file stem.
+
+    Args:
+        path: the file (encoding as its XML declaration says, UTF-8 by default).
+        base: link that becomes the root (at the identity); default the URDF root.
+        tip: keep only the chain from `base` to this link; default the whole subtree.
+
+    Returns:
+        The model, as `read_urdf` builds it.
+
+    Raises:
+        InputError: `base` or `tip` is not a link, or `base` is not above `tip`.
+        FormatError: the file is missing, unreadable, too large or malformed (see
+            `read_urdf`).
+    """
+    source = _Source(os.fspath(path))
+    return _model(_parse_xml(_read_bytes(Path(path), source), source, None), source, base, tip)

@@ -1,0 +1,69 @@
+"""Many solves in one call: in parallel over targets, or one after another along a path.
+
+Each row i solves the same goal kinds with its own goal floats ``goal_flts[i]`` and start
+``q0s[i]`` through `iksolve.kernels.solve.solve` (seed ``seed + i``, so answers do not
+depend on thread scheduling). Per row, ``info[i]`` = status, iterations, restarts, and
+``errors[i]`` = largest position and angle error of the answer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .goals import evaluate_goals, goal_rows
+from .kinematics import forward_kinematics
+from .solve import I_SEED, solve
+
+
+@njit(cache=True)
+def _solve_row(i, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
+               scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
+               step_limit, goal_int, goal_flts, fparams, iparams, q_out, info, errors):
+    """Solve row i from q0 into q_out[i]; fill info[i] and errors[i]."""
+    params = iparams.copy()
+    params[I_SEED] = iparams[I_SEED] + i
+    row_info = np.zeros(5, dtype=np.int64)
+    no_history = np.empty((0, 3))
+    solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
+          quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale, step_limit,
+          goal_int, goal_flts[i], fparams, params, q_out[i], no_history, row_info)
+    info[i, 0] = row_info[0]
+    info[i, 1] = row_info[1]
+    info[i, 2] = row_info[2]
+    world = np.empty((joint_int.shape[0], 4, 4))
+    columns = np.empty((col_int.shape[0], 3))
+    no_custom = np.empty((0, 4, 4))
+    forward_kinematics(q_out[i], joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
+                       world, columns, columns.copy())
+    rows = goal_rows(goal_int)
+    per_goal = np.empty((goal_int.shape[0], 2))
+    evaluate_goals(world, goal_int, goal_flts[i], rows, np.empty(rows[-1]), per_goal)
+    errors[i, 0] = max(0.0, per_goal[:, 0].max())
+    errors[i, 1] = max(0.0, per_goal[:, 1].max())
+
+
+@njit(cache=True, parallel=True)
+def solve_parallel(q0s, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
+                   scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
+                   step_limit, goal_int, goal_flts, fparams, iparams, q_out, info, errors):
+    """Every row independently, spread over all threads."""
+    for i in prange(q0s.shape[0]):
+        _solve_row(i, q0s[i], joint_int, origin, prim_int, prim_flt, col_int, col_mult,
+                   scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi,
+                   rest, scale, step_limit, goal_int, goal_flts, fparams, iparams, q_out,
+                   info, errors)
+
+
+@njit(cache=True)
+def solve_sequence(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
+                   scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
+                   step_limit, goal_int, goal_flts, fparams, iparams, q_out, info, errors):
+    """Rows in order, each starting from the previous answer (a trajectory)."""
+    start = q0.copy()
+    for i in range(goal_flts.shape[0]):
+        _solve_row(i, start, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
+                   scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi,
+                   rest, scale, step_limit, goal_int, goal_flts, fparams, iparams, q_out,
+                   info, errors)
+        start[:] = q_out[i]

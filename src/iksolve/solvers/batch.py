@@ -1,0 +1,153 @@
+"""`solve_batch`: one effector, N targets, solved in compiled code over all cores."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..goals import Pose, Position, encode_goals
+from ..kernels import batch as kb
+from ..model import Model
+from .jacobian import METHODS, _parameters, _step_limits
+from .options import Options, stiffness_of
+from .result import STATUSES
+
+
+@dataclass
+class BatchResult:
+    """Answers of a batch, one row per target.
+
+    Attributes:
+        q: (N, nq) joint values, within limits.
+        success: (N,) True where the target was reached within tolerance.
+        status: (N,) status strings (see `iksolve.Result`).
+        iterations: (N,) steps taken per target.
+        position_error: (N,) position error at q [model units].
+        angle_error: (N,) angle error at q [rad] (0 for point targets).
+    """
+
+    q: np.ndarray
+    success: np.ndarray
+    status: np.ndarray
+    iterations: np.ndarray
+    position_error: np.ndarray
+    angle_error: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.success)
+
+
+def _targets(targets: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Targets as (N, 3) points or (N, 4, 4) poses, and whether they are poses."""
+    arr = np.asarray(targets, dtype=float)
+    if arr.ndim == 2 and arr.shape[1] == 3:
+        poses = False
+    elif arr.ndim == 3 and arr.shape[1:] == (4, 4):
+        poses = True
+    else:
+        raise InputError(f"targets must have shape (N, 3) or (N, 4, 4), got {arr.shape}")
+    if len(arr) == 0:
+        raise InputError("targets is empty")
+    if not np.isfinite(arr).all():
+        bad = int(np.nonzero(~np.isfinite(arr.reshape(len(arr), -1)).all(axis=1))[0][0])
+        raise InputError(f"targets[{bad}] contains NaN or inf")
+    return arr, poses
+
+
+def _check_rotations(poses: np.ndarray) -> None:
+    """InputError naming the first pose whose rotation block is not a rotation."""
+    rot = poses[:, :3, :3]
+    gram = np.einsum("nij,nkj->nik", rot, rot) - np.eye(3)
+    bad = (np.abs(gram).max(axis=(1, 2)) > 1e-6) | (np.linalg.det(rot) < 0)
+    if bad.any():
+        raise InputError(f"targets[{int(np.nonzero(bad)[0][0])}] rotation is not a rotation "
+                         "matrix (orthonormal, det +1)")
+
+
+def _starts(model: Model, q0: np.ndarray | None, count: int) -> np.ndarray:
+    """(N, nq) clamped starts from None (rest pose), one q0, or one per target."""
+    if q0 is None:
+        return np.tile(model.rest_pose(), (count, 1))
+    arr = np.asarray(q0, dtype=float)
+    if arr.shape == (model.config_size,):
+        arr = np.tile(arr, (count, 1))
+    if arr.shape != (count, model.config_size):
+        raise InputError(f"q0 must have shape ({model.config_size},) or ({count}, "
+                         f"{model.config_size}), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InputError("q0 contains NaN or inf")
+    return np.stack([model.clamp(row) for row in arr])
+
+
+def solve_batch(
+    model: Model,
+    effector: str,
+    targets: np.ndarray,
+    q0: np.ndarray | None = None,
+    method: str = "dls",
+    trajectory: bool = False,
+    point: Sequence[float] | None = None,
+    **options: object,
+) -> BatchResult:
+    """Solve one effector for many targets: in parallel on all cores, or along a trajectory.
+
+    Args:
+        model: the figure (no custom joints).
+        effector: the frame that should reach each target.
+        targets: (N, 3) world points (position goals) or (N, 4, 4) world poses (pose goals).
+        q0: None (every target starts from the rest pose), one (nq,) start for all, or
+            (N, nq) starts, one per target (warm starts). Clamped to the limits.
+        method: a Jacobian method (dls, lm, pinv, cg, sdls, transpose, inverse).
+        trajectory: solve targets in order, each from the previous answer (q0 starts the
+            first); one core.
+        point: (3,) point on the effector (its local frame), default its origin.
+        **options: as for `iksolve.solve` (tolerance, restarts, seed, time_limit per target...).
+
+    Returns:
+        A `BatchResult` with one row per target.
+
+    Raises:
+        InputError: bad targets, q0, method, effector or option.
+    """
+    if method not in METHODS:
+        raise InputError(f"solve_batch method must be one of {tuple(METHODS)}, got {method!r}")
+    if model.has_custom:
+        raise InputError("solve_batch: models with custom joints are not compiled")
+    opts = Options.from_kwargs(options)
+    arr, poses = _targets(targets)
+    first = Pose(effector, arr[0], point=point) if poses else Position(effector, arr[0],
+                                                                       point=point)
+    goal_int, goal_row = encode_goals(model, [first])
+    goal_flts = np.repeat(goal_row[None], len(arr), axis=0)
+    if poses:
+        _check_rotations(arr)
+        goal_flts[:, 0, 3:6] = arr[:, :3, 3]
+        goal_flts[:, 0, 6:15] = arr[:, :3, :3].reshape(len(arr), 9)
+    else:
+        goal_flts[:, 0, 3:6] = arr
+    if method == "inverse" and goal_int.shape[0] * (6 if poses else 3) != model.dof_count:
+        raise InputError("method 'inverse' needs as many goal rows as DOFs")
+    fparams, iparams = _parameters(model, opts, method)
+    lo, hi = model._sample_range
+    starts = _starts(model, q0, len(arr))
+    q_out = starts.copy()
+    info = np.zeros((len(arr), 3), dtype=np.int64)
+    errors = np.zeros((len(arr), 2))
+    scale = 1.0 / stiffness_of(model, opts.stiffness)
+    args = (model._joint_int, model._origin, model._prim_int, model._prim_flt, model._col_int,
+            model._col_mult, model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
+            model.lower, model.upper, lo, hi, model._rest, scale, _step_limits(model, opts),
+            goal_int, goal_flts, fparams, iparams, q_out, info, errors)
+    if trajectory:
+        kb.solve_sequence(starts[0], *args)
+    else:
+        kb.solve_parallel(starts, *args)
+    success = (errors[:, 0] <= opts.tolerance) & (errors[:, 1] <= opts.angle_tolerance)
+    status = np.array(STATUSES)[info[:, 0]]
+    status[success] = "converged"
+    status[~success & (status == "converged")] = "local_minimum"
+    return BatchResult(q=q_out, success=success, status=status, iterations=info[:, 1].copy(),
+                       position_error=errors[:, 0].copy(), angle_error=errors[:, 1].copy())
