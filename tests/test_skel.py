@@ -556,12 +556,8 @@ def test_load_dispatch(tmp_path):
     copy.write_bytes(sample("tube").read_bytes())
     assert load(copy).name == "FIGURE"
     assert len(load(str(sample("tube"))).nodes) == 2
-    for extension in (".bvh", ".urdf"):
-        with pytest.raises(ik.FormatError, match=f"walk{extension}: the {extension} reader is "
-                                                 "not available yet"):
-            load(tmp_path / f"walk{extension}")
     with pytest.raises(ik.FormatError, match=r"notes\.txt: unknown file type '\.txt'; "
-                                             r"supported: \.skel"):
+                                             r"supported: \.skel, \.urdf, \.bvh"):
         load(tmp_path / "notes.txt")
     with pytest.raises(ik.FormatError, match=r"README: unknown file type '\(no extension\)'"):
         load("README")

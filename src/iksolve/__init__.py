@@ -7,7 +7,7 @@ from . import geometry
 from .camera import Camera
 from .errors import FormatError, IKError, InputError, ModelError
 from .goals import Aim, Distance, Goal, Orientation, Pose, Position
-from .io import load, load_skel, save_skel
+from .io import BvhWarning, Motion, load, load_bvh, load_skel, load_urdf, save_bvh, save_skel
 from .joints import (
     Ball,
     Channels,
@@ -37,6 +37,11 @@ __all__ = [
     "geometry",
     "load",
     "load_skel",
+    "load_bvh",
+    "save_bvh",
+    "Motion",
+    "BvhWarning",
+    "load_urdf",
     "save_skel",
     "Aim",
     "Distance",

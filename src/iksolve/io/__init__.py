@@ -16,18 +16,29 @@ from pathlib import Path
 
 from ..errors import FormatError, InputError
 from ..model import Model
+from .bvh import BvhWarning, Motion, load_bvh, load_bvh_model, read_bvh, save_bvh, write_bvh
 from .skel import SkelWarning, load_skel, read_skel, save_skel, write_skel
+from .urdf import load_urdf, read_urdf
 
-_READERS: dict[str, Callable[..., Model]] = {".skel": load_skel}
-_PLANNED = (".bvh", ".urdf")
+_READERS: dict[str, Callable[..., Model]] = {".skel": load_skel, ".urdf": load_urdf,
+                                              ".bvh": load_bvh_model}
 
 __all__ = [
+    "BvhWarning",
+    "Motion",
+    "load_bvh",
+    "load_bvh_model",
+    "read_bvh",
+    "save_bvh",
+    "write_bvh",
     "SkelWarning",
     "builtin_names",
     "builtin_path",
     "load",
     "load_skel",
+    "load_urdf",
     "read_skel",
+    "read_urdf",
     "save_skel",
     "write_skel",
 ]
@@ -37,17 +48,16 @@ def load(path: str | os.PathLike[str], **options: object) -> Model:
     """Read a model file, choosing the reader by extension (case-insensitive).
 
     Args:
-        path: the file; ``.skel`` is supported.
-        **options: keyword options of the chosen reader (``.skel`` takes none).
+        path: the file: ``.skel``, ``.urdf`` or ``.bvh`` (the model only; `load_bvh` also
+            returns the motion).
+        **options: keyword options of the chosen reader (``.urdf``: ``base=``, ``tip=``;
+            ``.skel`` takes none).
 
     Raises:
-        FormatError: unknown or not yet supported extension, a missing or unreadable file,
-            or a malformed one.
+        FormatError: unknown extension, a missing or unreadable file, or a malformed one.
         InputError: an option the reader does not take.
     """
     extension = Path(path).suffix.lower()
-    if extension in _PLANNED:
-        raise FormatError(f"the {extension} reader is not available yet", path)
     reader = _READERS.get(extension)
     if reader is None:
         raise FormatError(f"unknown file type {extension or '(no extension)'!r}; supported: "

@@ -35,7 +35,7 @@ import re
 import secrets
 import warnings
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
@@ -47,7 +47,7 @@ from ..model import Model, ModelBuilder, Node
 
 MAX_BYTES = 512 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
-MAX_JOINTS = 100_000
+MAX_JOINTS = 10_000
 """Most joints plus end sites the reader accepts in one file."""
 MAX_INDENT = 32
 """Deepest indentation (tabs) the writer uses, so deep chains do not grow quadratically."""
@@ -69,7 +69,7 @@ class BvhWarning(UserWarning):
     """A BVH file was read with a repair: frame count, truncated frame or repeated names."""
 
 
-@dataclass
+@dataclass(eq=False)
 class Motion:
     """The frames of a BVH clip, as configurations of the model read with it.
 
@@ -83,7 +83,7 @@ class Motion:
 
     frames: np.ndarray
     frame_time: float
-    dof_names: tuple[str, ...] = field(default=())
+    dof_names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         self.frames = np.asarray(self.frames, dtype=float)
@@ -407,7 +407,7 @@ def _bad_frame(rows: Sequence[str], numbers: Sequence[int], channels: int,
 
 
 def _read_frames(lines: Sequence[str], start: int, channels: int, declared: int,
-                 where: str, path: str | None) -> np.ndarray:
+                 frames_line: int, path: str | None) -> np.ndarray:
     """The frame values (F, channels) in file units (degrees), one non-blank line per frame.
 
     Args:
@@ -415,7 +415,7 @@ def _read_frames(lines: Sequence[str], start: int, channels: int, declared: int,
         start: 0-based index of the first frame line.
         channels: channels per frame.
         declared: the ``Frames:`` count, for the mismatch warning.
-        where: ``file:line`` of ``Frames:``, for the warning.
+        frames_line: 1-based line of ``Frames:``, for the warning.
         path: the file, for messages.
 
     Raises:
@@ -437,14 +437,15 @@ def _read_frames(lines: Sequence[str], start: int, channels: int, declared: int,
     frames = np.zeros((0, channels))
     if rows:
         try:
-            frames = np.loadtxt(rows, comments=None, ndmin=2)
+            frames = np.loadtxt(rows, comments=None, ndmin=2)  # all numbers in one C pass
         except ValueError:
-            frames = np.zeros((0, 0))
+            raise _bad_frame(rows, numbers, channels, path) from None
         if frames.shape[1] != channels or not np.isfinite(frames).all():
             raise _bad_frame(rows, numbers, channels, path)
     if len(frames) != declared:
-        warnings.warn(f"{where}: 'Frames: {declared}' but the file has {len(frames)} complete "
-                      f"frames; keeping {len(frames)}", BvhWarning, stacklevel=3)
+        warnings.warn(f"{path or '<text>'}:{frames_line}: 'Frames: {declared}' but the file "
+                      f"has {len(frames)} complete frames; keeping {len(frames)}", BvhWarning,
+                      stacklevel=3)
     return frames
 
 
@@ -468,10 +469,11 @@ def _frame_names(joints: Sequence[_Joint], path: str | None) -> list[str]:
         used.add(name)
         names.append(name)
     if renamed:
-        more = f" and {len(renamed) - _RENAMES_SHOWN} more" if len(renamed) > _RENAMES_SHOWN \
-            else ""
-        warnings.warn(f"{path or '<text>'}: repeated joint names renamed: "
-                      f"{', '.join(renamed[:_RENAMES_SHOWN])}{more}", BvhWarning, stacklevel=3)
+        shown = ", ".join(renamed[:_RENAMES_SHOWN])
+        if len(renamed) > _RENAMES_SHOWN:
+            shown += f" and {len(renamed) - _RENAMES_SHOWN} more"
+        warnings.warn(f"{path or '<text>'}: repeated joint names renamed: {shown}", BvhWarning,
+                      stacklevel=4)
     return names
 
 
@@ -522,8 +524,7 @@ def read_bvh(text: str, path: str | None = None) -> tuple[Model, Motion]:
     declared, frame_time, frames_line, start = _frame_header(lines, motion_line, path)
     model = _build(joints, Path(path).stem if path else "bvh", path)
     channels = [c for j in joints for c in j.channels or ()]
-    frames = _read_frames(lines, start, len(channels), declared,
-                          f"{path or '<text>'}:{frames_line}", path)
+    frames = _read_frames(lines, start, len(channels), declared, frames_line, path)
     rotation = np.array([c.endswith("rotation") for c in channels], dtype=bool)
     frames[:, rotation] = np.deg2rad(frames[:, rotation])
     return model, Motion(frames, frame_time, model.dof_names)
@@ -580,9 +581,13 @@ def load_bvh_model(path: str | os.PathLike[str]) -> Model:
 # ----------------------------------------------------------------------------- writing
 def _check_node(node: Node) -> None:
     """Raise ModelError if `node` cannot be written as a BVH joint or End Site."""
-    if not isinstance(node.joint, Channels | Fixed):
+    joint = node.joint
+    if not isinstance(joint, Channels | Fixed):
         raise ModelError(f"frame {node.name!r}: BVH holds only Channels and Fixed joints, got "
-                         f"{type(node.joint).__name__}")
+                         f"{type(joint).__name__}")
+    if isinstance(joint, Channels) and len({c.lower() for c in joint.channels}) < joint.nq:
+        raise ModelError(f"frame {node.name!r}: repeated channel in {joint.channels}; a BVH "
+                         "joint lists each channel at most once")
     if not node.name or any(c.isspace() or c in "{}" for c in node.name):
         raise ModelError(f"frame {node.name!r}: a BVH name must be non-empty, without "
                          "whitespace or braces")
@@ -692,8 +697,9 @@ def write_bvh(model: Model, motion: Motion) -> str:
         The text; indentation stops growing at `MAX_INDENT` tabs.
 
     Raises:
-        ModelError: a frame's joint is not `Channels` or `Fixed`, its origin has a rotation,
-            or its name is empty or has whitespace or braces (the message names the frame).
+        ModelError: a frame's joint is not `Channels` or `Fixed` or repeats a channel, its
+            origin has a rotation, or its name is empty or has whitespace or braces (the
+            message names the frame).
         InputError: the motion's frames have the wrong shape or are not finite, the frame
             time is negative or not finite, or its DOF names differ from the model's.
     """

@@ -84,6 +84,9 @@ class Planar(Joint):
     coordinate axis least aligned with n projected onto the plane (so n = z gives u = x,
     v = y, as in pinocchio's planar joint). Translations in model units, the angle in
     radians; no limits. DOFs are named ``NAME.x``, ``NAME.y`` (along u, v) and ``NAME.rz``.
+
+    Attributes:
+        frame: (3, 3) rotation whose columns are u, v and n.
     """
 
     nq = nv = 3
@@ -162,21 +165,16 @@ class _Source:
     def __init__(self, path: str | None):
         self.path = path
 
-    def error(self, reason: str, element: etree._Element | None = None) -> FormatError:
-        """A FormatError at `element`'s line (or at no line)."""
-        return FormatError(reason, self.path, None if element is None else element.sourceline)
+    def error(self, reason: str, at: etree._Element | int | None = None) -> FormatError:
+        """A FormatError at an element's line, at a line number, or at no line."""
+        line = at.sourceline if isinstance(at, etree._Element) else at
+        return FormatError(reason, self.path, line)
 
 
 def _hint(name: str, names: Iterable[str]) -> str:
     """', did you mean ...?' for the closest of `names`, or ''."""
     best = difflib.get_close_matches(name, list(names), n=1)
     return f" (did you mean {best[0]!r}?)" if best else ""
-
-
-def _describe(element: etree._Element) -> str:
-    """``<tag name='...'>`` (or ``<tag>``) for messages."""
-    name = element.get("name")
-    return f"<{element.tag} name={name!r}>" if name is not None else f"<{element.tag}>"
 
 
 # ----------------------------------------------------------------- XML and validation
@@ -196,12 +194,12 @@ def _parse_xml(data: bytes, source: _Source, encoding: str | None) -> etree._Ele
     try:
         return etree.fromstring(data, parser)
     except etree.XMLSyntaxError as err:
-        raise FormatError(f"malformed XML: {err.msg}", source.path, err.lineno) from err
+        raise source.error(f"malformed XML: {err.msg}", err.lineno) from err
 
 
-def _numbers(element: etree._Element, attribute: str, count: int,
+def _numbers(joint: str, element: etree._Element, attribute: str, count: int,
              source: _Source) -> list[float]:
-    """The `count` numbers of `element`'s `attribute` (NaN refused, inf allowed here).
+    """The `count` numbers in `attribute` of `element`, a child of `joint`; NaN is refused.
 
     Raises:
         FormatError: a word that is not a number, NaN, or the wrong count.
@@ -212,13 +210,13 @@ def _numbers(element: etree._Element, attribute: str, count: int,
     except ValueError:
         values = []
     if len(values) != count or any(math.isnan(v) for v in values):
-        raise source.error(f"{_describe(element)}: {attribute}={text!r} must be {count} "
-                           f"number{'s' if count > 1 else ''}", element)
+        raise source.error(f"joint {joint!r}: <{element.tag} {attribute}={text!r}> must be "
+                           f"{count} number{'s' if count > 1 else ''}", element)
     return values
 
 
 def _check_attributes(joint: etree._Element, source: _Source) -> None:
-    """Check the numbers of a joint's kinematic children (finite but for limits).
+    """Check the numbers of a joint's kinematic children: finite, but limits may be inf.
 
     Raises:
         FormatError: a bad number, a zero axis on a moving joint, or lower > upper.
@@ -230,18 +228,18 @@ def _check_attributes(joint: etree._Element, source: _Source) -> None:
             continue
         for attribute, count in attributes.items():
             if count and part.get(attribute) is not None:
-                values = _numbers(part, attribute, count, source)
+                values = _numbers(name, part, attribute, count, source)
                 if tag != "limit" and not all(math.isfinite(v) for v in values):
                     raise source.error(f"joint {name!r}: <{tag} {attribute}> must be finite",
                                        part)
     axis = joint.find("axis")
     if axis is not None and joint.get("type") in _USES_AXIS and axis.get("xyz") is not None:
-        if math.hypot(*_numbers(axis, "xyz", 3, source)) < 1e-12:
+        if math.hypot(*_numbers(name, axis, "xyz", 3, source)) < 1e-12:
             raise source.error(f"joint {name!r}: <axis xyz> must not be zero", axis)
     limit = joint.find("limit")
     if limit is not None:
-        lower, upper = (_numbers(limit, a, 1, source)[0] if limit.get(a) is not None else 0.0
-                        for a in ("lower", "upper"))
+        lower, upper = (_numbers(name, limit, a, 1, source)[0]
+                        if limit.get(a) is not None else 0.0 for a in ("lower", "upper"))
         if lower > upper:
             raise source.error(f"joint {name!r}: <limit> has lower > upper: {lower} > {upper}",
                                limit)
@@ -334,7 +332,7 @@ def _check_mimic(joint: etree._Element, mimic: etree._Element,
     while leader is not None:
         if leader not in joints:
             raise source.error(f"joint {name!r}: <mimic joint={leader!r}> names no <joint>"
-                               f"{_hint(leader, joints)}", mimic)
+                               f"{_hint(leader, set(joints) - {name})}", mimic)
         if joints[leader].get("type") not in _SCALAR:
             raise source.error(f"joint {name!r} mimics {leader!r}, a {joints[leader].get('type')}"
                                " joint; a leader must be revolute, continuous or prismatic",
@@ -423,9 +421,9 @@ def _tree(links: dict[str, etree._Element], joints: list[_Joint], source: _Sourc
     for joint in joints:
         if joint.child in above:
             first = above[joint.child]
-            raise FormatError(f"joint {joint.name!r}: link {joint.child!r} is already the child "
-                              f"of joint {first.name!r} (line {first.line}); a link has one "
-                              "parent", source.path, joint.line)
+            raise source.error(f"joint {joint.name!r}: link {joint.child!r} is already the "
+                               f"child of joint {first.name!r} (line {first.line}); a link has "
+                               "one parent", joint.line)
         above[joint.child] = joint
         below[joint.parent].append(joint)
     roots = [name for name in links if name not in above]
@@ -434,14 +432,14 @@ def _tree(links: dict[str, etree._Element], joints: list[_Joint], source: _Sourc
                            f"and {roots[1]!r}: a URDF holds one tree; join them with a joint",
                            links[roots[1]])
     if not roots:
-        raise FormatError("every link is the child of a joint: the joints form a loop",
-                          source.path, joints[0].line)
+        raise source.error("every link is the child of a joint: the joints form a loop",
+                           joints[0].line)
     tree = _Tree(roots[0], above, below)
     reached = set(_subtree(tree, tree.root))
     stuck = [name for name in links if name not in reached]
     if stuck:
-        raise FormatError(f"links {stuck} form a loop: they do not reach the root link "
-                          f"{tree.root!r}", source.path, above[stuck[0]].line)
+        raise source.error(f"links {stuck} form a loop: they do not reach the root link "
+                           f"{tree.root!r}", above[stuck[0]].line)
     return tree
 
 
@@ -528,7 +526,7 @@ def _build(joints: list[_Joint], kept: set[str], root: str, name: str,
             builder.add(joint.child, _model_joint(joint, _leader(joint, by_name, moving)),
                         parent=joint.parent, origin=joint.origin)
         except ModelError as err:
-            raise FormatError(f"joint {joint.name!r}: {err}", source.path, joint.line) from err
+            raise source.error(f"joint {joint.name!r}: {err}", joint.line) from err
     return builder.build()
 
 
