@@ -44,6 +44,7 @@ import numpy as np
 from ..errors import FormatError, InputError, ModelError
 from ..joints import Channels, Fixed
 from ..model import Model, ModelBuilder, Node
+from ._files import read_text
 
 MAX_BYTES = 512 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -530,28 +531,6 @@ def read_bvh(text: str, path: str | None = None) -> tuple[Model, Motion]:
     return model, Motion(frames, frame_time, model.dof_names)
 
 
-def _read_text(path: Path) -> str:
-    """The UTF-8 text of a file of at most `MAX_BYTES` bytes.
-
-    Raises:
-        FormatError: the file cannot be read, is too large, or is not UTF-8 text.
-    """
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_BYTES + 1)
-    except FileNotFoundError as err:
-        raise FormatError("no such file", path) from err
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror or err}", path) from err
-    if len(data) > MAX_BYTES:
-        raise FormatError(f"file larger than {MAX_BYTES} bytes", path)
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        raise FormatError("not UTF-8 text", path, line) from err
-
-
 def load_bvh(path: str | os.PathLike[str]) -> tuple[Model, Motion]:
     """Read a BVH file; the model is named after the file stem.
 
@@ -564,7 +543,7 @@ def load_bvh(path: str | os.PathLike[str]) -> tuple[Model, Motion]:
     Raises:
         FormatError: the file is missing, unreadable or malformed (see `read_bvh`).
     """
-    return read_bvh(_read_text(Path(path)), os.fspath(path))
+    return read_bvh(read_text(Path(path), MAX_BYTES), os.fspath(path))
 
 
 def load_bvh_model(path: str | os.PathLike[str]) -> Model:

@@ -35,6 +35,7 @@ import numpy as np
 from ..errors import FormatError, InputError, ModelError
 from ..joints import Ball
 from ..model import Model, ModelBuilder, Node
+from ._files import read_text
 
 MAX_CHARS = 16 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -307,28 +308,6 @@ def read_skel(text: str, path: str | None = None) -> Model:
     return _build(joints, Path(path).stem if path else "skel", path)
 
 
-def _read_text(path: Path) -> str:
-    """The UTF-8 text of a file of at most `MAX_CHARS` bytes.
-
-    Raises:
-        FormatError: the file cannot be read, is too large, or is not UTF-8 text.
-    """
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_CHARS + 1)
-    except FileNotFoundError as err:
-        raise FormatError("no such file", path) from err
-    except OSError as err:
-        raise FormatError(f"cannot read file: {err.strerror or err}", path) from err
-    if len(data) > MAX_CHARS:
-        raise FormatError(f"file larger than {MAX_CHARS} bytes", path)
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        raise FormatError("not UTF-8 text", path, line) from err
-
-
 def load_skel(path: str | os.PathLike[str]) -> Model:
     """Read a ``.skel`` file; the model is named after the file stem.
 
@@ -341,7 +320,7 @@ def load_skel(path: str | os.PathLike[str]) -> Model:
     Raises:
         FormatError: the file is missing, unreadable or malformed (see `read_skel`).
     """
-    return read_skel(_read_text(Path(path)), os.fspath(path))
+    return read_skel(read_text(Path(path), MAX_CHARS), os.fspath(path))
 
 
 def _numbers(values: np.ndarray) -> str:

@@ -53,6 +53,7 @@ from lxml import etree
 from ..errors import FormatError, InputError, ModelError
 from ..joints import ROTATION, TRANSLATION, Fixed, Free, Hinge, Joint, Mimic, Primitive, Prismatic
 from ..model import Model, ModelBuilder
+from ._files import read_bytes
 
 if TYPE_CHECKING:
     import yourdfpy
@@ -574,24 +575,6 @@ def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
     return _model(_parse_xml(text.encode("utf-8"), source, "utf-8"), source, base, tip)
 
 
-def _read_bytes(path: Path, source: _Source) -> bytes:
-    """The bytes of a file of at most `MAX_BYTES`.
-
-    Raises:
-        FormatError: the file is missing, unreadable or too large.
-    """
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_BYTES + 1)
-    except FileNotFoundError as err:
-        raise source.error("no such file") from err
-    except OSError as err:
-        raise source.error(f"cannot read file: {err.strerror or err}") from err
-    if len(data) > MAX_BYTES:
-        raise source.error(f"file larger than {MAX_BYTES} bytes")
-    return data
-
-
 def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
               tip: str | None = None) -> Model:
     """Read a ``.urdf`` file; the model is named after the file stem.
@@ -610,4 +593,4 @@ def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
             `read_urdf`).
     """
     source = _Source(os.fspath(path))
-    return _model(_parse_xml(_read_bytes(Path(path), source), source, None), source, base, tip)
+    return _model(_parse_xml(read_bytes(Path(path), MAX_BYTES), source, None), source, base, tip)
