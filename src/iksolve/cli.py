@@ -1,31 +1,63 @@
-"""The ``iksolve`` command line: ``iksolve info MODEL``.
+"""The ``iksolve`` command line: ``info``, ``solve``, ``batch``, ``compare`` and ``demo``.
 
 MODEL is a file (.skel) or the name of a built-in figure (``arm6``, ``arm7``, ``humanoid``); an
-existing file of that name wins. Exit status: 0 on success, 2 for bad input (one line on
-stderr; ``--debug`` shows the traceback).
+existing file of that name wins. Exit status: 0 on success, 1 when a goal was not reached,
+2 for bad input (one line on stderr; ``--debug`` shows the traceback).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
+import tempfile
+import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Protocol
 
-from .errors import IKError
+import numpy as np
+
+from . import plotting
+from .demo import compare_methods, comparison_report, pose_matrix, run_demo, timed_solve
+from .errors import IKError, InputError
+from .figures import builtin_model, builtin_names
+from .goals import Goal, Pose, Position
+from .io import load
 from .model import Model
+from .solvers import METHOD_NAMES, Result
+from .solvers.batch import BatchResult, solve_batch
+from .solvers.jacobian import METHODS as BATCH_METHODS
 
 EXIT_OK, EXIT_NOT_REACHED, EXIT_BAD_INPUT = 0, 1, 2
+BATCH_CHUNK = 256  # targets per solve_batch call; a progress bar shows above one chunk
+_SHOWN_DOFS = 12  # the human summary prints q for models up to this size
+_OPTION_FLAGS = ("tolerance", "angle_tolerance", "max_iterations", "restarts", "seed")
 
 
 def open_model(spec: str) -> Model:
     """A model from a file path, or a built-in figure by name."""
-    from .figures import builtin_model, builtin_names
-    from .io import load
+    path = Path(spec)
+    if spec in builtin_names() and not path.exists():
+        return builtin_model(spec)
+    if not path.suffix and not path.exists():
+        raise InputError(f"model {spec!r} is neither a file nor a built-in figure "
+                         f"({', '.join(builtin_names())})")
+    return load(spec)
 
-    if Path(spec).exists() or spec not in builtin_names():
-        return load(spec)
-    return builtin_model(spec)
+
+def _options(args: argparse.Namespace) -> dict[str, object]:
+    """The solve options given on the command line (the others keep the library defaults)."""
+    return {name: getattr(args, name) for name in _OPTION_FLAGS
+            if getattr(args, name) is not None}
+
+
+def _goal(args: argparse.Namespace) -> Goal:
+    """A Position goal, or a Pose goal when ``--rpy`` is given."""
+    if args.rpy is None:
+        return Position(args.effector, args.target)
+    return Pose(args.effector, pose_matrix(args.target, args.rpy))
 
 
 def _info(args: argparse.Namespace) -> int:
@@ -35,14 +67,260 @@ def _info(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _print_json(model: Model, result: Result) -> None:
+    """The result as one JSON object."""
+    print(json.dumps({
+        "q": result.q.tolist(), "dof_names": list(model.dof_names),
+        "success": bool(result.success), "status": result.status,
+        "iterations": int(result.iterations), "position_error": float(result.position_error),
+        "angle_error": float(result.angle_error), "method": result.method,
+        "time": float(result.time)}))
+
+
+def _print_summary(model: Model, result: Result) -> None:
+    """A few lines for people: verdict, errors and (for small models) q."""
+    verdict = "reached" if result.success else "NOT reached"
+    print(f"{verdict}: {result.status} after {result.iterations} iterations "
+          f"({result.method}, {result.time * 1e3:.2f} ms)")
+    print(f"position error {result.position_error:.3g}, "
+          f"angle error {result.angle_error:.3g} rad")
+    if model.config_size <= _SHOWN_DOFS:
+        print("q = " + np.array2string(result.q, precision=4, suppress_small=True))
+    else:
+        print(f"q: {model.config_size} values (--json prints them)")
+
+
+def _solve(args: argparse.Namespace) -> int:
+    model = open_model(args.model)
+    result = timed_solve(model, [_goal(args)], args.method, **_options(args))
+    (_print_json if args.json else _print_summary)(model, result)
+    return EXIT_OK if result.success else EXIT_NOT_REACHED
+
+
+class _Progress(Protocol):
+    def update(self, n: int) -> object: ...
+
+    def close(self) -> object: ...
+
+
+class _TextBar:
+    """A plain progress bar on stderr, for when tqdm is not installed."""
+
+    def __init__(self, total: int, width: int = 30):
+        self.total, self.width, self.done = total, width, 0
+        self.update(0)
+
+    def update(self, n: int) -> None:
+        """Advance by `n` targets and redraw."""
+        self.done += n
+        filled = self.width * self.done // self.total
+        print(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total} "
+              "targets", end="", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """End the bar's line."""
+        print(file=sys.stderr)
+
+
+def _progress(total: int) -> _Progress:
+    """A progress bar on stderr: tqdm's when it is installed, else a plain one."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _TextBar(total)
+    return tqdm(total=total, unit="target", file=sys.stderr)
+
+
+def _load_targets(path: Path) -> np.ndarray:
+    """The (N, 3) or (N, 4, 4) array of a .npy file (shape checked by solve_batch)."""
+    try:
+        targets = np.load(path, allow_pickle=False)
+    except ValueError:
+        raise InputError(f"{path}: not a .npy file of numbers (numpy.save format)") from None
+    if not isinstance(targets, np.ndarray) or not np.issubdtype(targets.dtype, np.number):
+        raise InputError(f"{path}: expected one numeric array saved with numpy.save")
+    return targets
+
+
+def _check_output(out: Path, targets: Path, force: bool) -> None:
+    """Refuse an output that would destroy the input or, without --force, an existing file."""
+    if not out.parent.is_dir():
+        raise InputError(f"output folder {str(out.parent)!r} does not exist")
+    if out.exists() and out.resolve() == targets.resolve():
+        raise InputError(f"output {str(out)!r} is the targets file; choose another name")
+    if out.is_dir():
+        raise InputError(f"output {str(out)!r} is a folder")
+    if out.exists() and not force:
+        raise InputError(f"output {str(out)!r} exists; use --force to replace it")
+
+
+def _solve_chunks(model: Model, args: argparse.Namespace,
+                  targets: np.ndarray) -> list[BatchResult]:
+    """`solve_batch` over chunks of `BATCH_CHUNK` targets, with a bar for long batches."""
+    parts, q0 = [], None
+    bar = _progress(len(targets)) if len(targets) > BATCH_CHUNK else None
+    try:
+        for start in range(0, len(targets), BATCH_CHUNK):
+            chunk = targets[start:start + BATCH_CHUNK]
+            part = solve_batch(model, args.effector, chunk, q0=q0, method=args.method,
+                               trajectory=args.trajectory, **_options(args))
+            parts.append(part)
+            q0 = part.q[-1] if args.trajectory else None
+            if bar is not None:
+                bar.update(len(chunk))
+    finally:
+        if bar is not None:
+            bar.close()
+    return parts
+
+
+def _write_npz(out: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write the arrays to a temporary file next to `out`, then rename it to `out`."""
+    handle, temporary = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            np.savez(stream, **arrays)
+        os.replace(temporary, out)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def _batch(args: argparse.Namespace) -> int:
+    targets_path, out = Path(args.targets), Path(args.output)
+    _check_output(out, targets_path, args.force)
+    model = open_model(args.model)
+    targets = _load_targets(targets_path)
+    started = time.perf_counter()
+    parts = _solve_chunks(model, args, targets)
+    elapsed = time.perf_counter() - started
+    fields = ("q", "success", "status", "iterations", "position_error", "angle_error")
+    arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in fields}
+    arrays["dof_names"] = np.array(model.dof_names)
+    _write_npz(out, arrays)
+    failed = int((~arrays["success"]).sum())
+    print(f"{len(targets) - failed}/{len(targets)} targets reached ({failed} not) in "
+          f"{elapsed:.2f} s; wrote {out}")
+    return EXIT_OK if failed == 0 else EXIT_NOT_REACHED
+
+
+def _compare(args: argparse.Namespace) -> int:
+    if args.plot is not None and not plotting.available():
+        raise InputError(f"--plot needs matplotlib: {plotting.INSTALL_HINT}")
+    model = open_model(args.model)
+    goal = _goal(args)
+    results = compare_methods(model, [goal], **_options(args))
+    print(comparison_report(results))
+    solved = {m: r for m, r in results.items() if isinstance(r, Result)}
+    if args.plot is not None:
+        title = f"{model.name}: {args.effector} to {tuple(args.target)}"
+        plotting.plot_convergence({m: r.history for m, r in solved.items()}, Path(args.plot),
+                                  title)
+        print(f"wrote {args.plot}")
+    return EXIT_OK if any(r.success for r in solved.values()) else EXIT_NOT_REACHED
+
+
+def _demo(args: argparse.Namespace) -> int:
+    for path in run_demo(Path(args.out)):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def _common() -> argparse.ArgumentParser:
+    """Flags every subcommand takes (``--debug`` may also come after the subcommand)."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show tracebacks on errors")
+    return common
+
+
+def _add_model(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", help="a .skel file or a built-in figure (arm6, arm7, humanoid)")
+
+
+def _add_goal(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("-e", "--effector", required=True, help="the frame that should reach")
+    parser.add_argument("-t", "--target", required=True, nargs=3, type=float,
+                        metavar=("X", "Y", "Z"), help="world position (model units)")
+    parser.add_argument("--rpy", nargs=3, type=float, metavar=("R", "P", "Y"),
+                        help="also an orientation: URDF fixed-axis roll, pitch, yaw [rad], "
+                             "R = Rz(Y) Ry(P) Rx(R)")
+
+
+def _add_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--tolerance", type=float, help="position tolerance (model units)")
+    parser.add_argument("--angle-tolerance", type=float, help="angle tolerance [rad]")
+    parser.add_argument("--max-iterations", type=int, help="steps per attempt")
+    parser.add_argument("--restarts", type=int, help="random restarts after a failed attempt")
+    parser.add_argument("--seed", type=int, help="seed of the restarts")
+
+
+def _add_info(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    info = commands.add_parser("info", parents=[common],
+                               help="joints, DOFs, limits and effectors of a model")
+    _add_model(info)
+    info.set_defaults(run=_info)
+
+
+def _add_solve(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    solve_ = commands.add_parser("solve", parents=[common], help="solve one goal")
+    _add_model(solve_)
+    _add_goal(solve_)
+    solve_.add_argument("--method", default="dls", choices=METHOD_NAMES)
+    _add_options(solve_)
+    solve_.add_argument("--json", action="store_true", help="print one JSON object")
+    solve_.set_defaults(run=_solve)
+
+
+def _add_batch(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    batch = commands.add_parser(
+        "batch", parents=[common], help="one effector, many targets from a .npy",
+        description="Solve (N, 3) points or (N, 4, 4) poses from TARGETS.npy; write q, success, "
+                    "status, iterations, position_error, angle_error and dof_names to OUT.npz "
+                    "(never over an existing file without --force).")
+    _add_model(batch)
+    batch.add_argument("-e", "--effector", required=True, help="the frame that should reach")
+    batch.add_argument("targets", metavar="TARGETS.npy", help="(N, 3) or (N, 4, 4) array")
+    batch.add_argument("-o", "--output", required=True, metavar="OUT.npz", help="results file")
+    batch.add_argument("--method", default="dls", choices=tuple(BATCH_METHODS))
+    batch.add_argument("--trajectory", action="store_true",
+                       help="solve in order, each target from the previous answer")
+    batch.add_argument("--force", action="store_true", help="replace OUT if it exists")
+    _add_options(batch)
+    batch.set_defaults(run=_batch)
+
+
+def _add_compare(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    compare = commands.add_parser("compare", parents=[common],
+                                  help="every method on the same goal")
+    _add_model(compare)
+    _add_goal(compare)
+    _add_options(compare)
+    compare.add_argument("--plot", metavar="OUT.png",
+                         help="write error against iteration per method (needs matplotlib)")
+    compare.set_defaults(run=_compare)
+
+
+def _add_demo(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    demo = commands.add_parser(
+        "demo", parents=[common], help="built-in figures, scripted goals: a table and pictures",
+        description="Solve scripted goals on the built-in humanoid and arm7 and print a table. "
+                    "With matplotlib, write one before/after picture per scenario "
+                    "(SCENARIO.png) and convergence.png into DIR; DIR is created if missing, "
+                    "and files of those names in it are replaced (nothing else is touched).")
+    demo.add_argument("--out", default="iksolve-demo", metavar="DIR",
+                      help="folder of the pictures (default: iksolve-demo)")
+    demo.set_defaults(run=_demo)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``iksolve`` command."""
     parser = argparse.ArgumentParser(prog="iksolve", description="Inverse kinematics.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     commands = parser.add_subparsers(dest="command", required=True)
-    info = commands.add_parser("info", help="joints, DOFs, limits and effectors of a model")
-    info.add_argument("model", help="a .skel file or a built-in figure (arm6, arm7, humanoid)")
-    info.set_defaults(run=_info)
+    common = _common()
+    for add in (_add_info, _add_solve, _add_batch, _add_compare, _add_demo):
+        add(commands, common)
     return parser
 
 

@@ -1,0 +1,145 @@
+"""Pictures for ``iksolve demo`` and ``iksolve compare``.
+
+matplotlib is optional (``pip install 'iksolve[plot]'``) and imported only inside the drawing
+functions. Figures are drawn on matplotlib's ``Figure`` directly (the Agg renderer), never
+through pyplot, so nothing global changes and no window opens.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .goals import Goal
+from .model import Model
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+INSTALL_HINT = "pip install 'iksolve[plot]'"
+_AXES = {"z": (0, 1, 2), "y": (0, 2, 1)}  # model axes drawn as the plot's x, y, z (z up)
+
+
+def available() -> bool:
+    """True when matplotlib can be imported."""
+    return importlib.util.find_spec("matplotlib") is not None
+
+
+def _figure(width: float, height: float) -> Figure:
+    """A new matplotlib figure, not registered with pyplot."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def _goal_point(goal: Goal) -> np.ndarray | None:
+    """The world point a goal marks (a position, a pose's origin, an aim point), or None."""
+    target = getattr(goal, "target", None)
+    if target is None:
+        return None
+    target = np.asarray(target, dtype=float)
+    if target.shape == (4, 4):
+        return target[:3, 3]
+    return target if target.shape == (3,) else None
+
+
+def _effector_point(model: Model, world: np.ndarray, goal: Goal) -> np.ndarray:
+    """World position of the goal's point on its effector."""
+    frame = world[model.frame_index(goal.effector)]
+    return frame[:3, :3] @ goal.point + frame[:3, 3]
+
+
+def _draw_skeleton(ax: Axes, model: Model, q: np.ndarray, goals: Sequence[Goal],
+                   order: tuple[int, int, int]) -> None:
+    """Bones (parent origin to child origin), joints, goal markers and goal gaps."""
+    world = model.fk_array(q)
+    origins = world[:, :3, 3][:, order]
+    for child, node in enumerate(model.nodes):
+        if node.parent >= 0:
+            ax.plot(*origins[[node.parent, child]].T, color="tab:blue", linewidth=2)
+    ax.scatter(*origins.T, color="tab:blue", s=8)
+    for goal in goals:
+        point = _goal_point(goal)
+        if point is None:
+            continue
+        gap = np.stack([_effector_point(model, world, goal), point])[:, order]
+        ax.plot(*gap.T, color="tab:red", linestyle=":", linewidth=1)
+        ax.scatter(*point[list(order)], color="tab:red", marker="x", s=60)
+
+
+def _cube_limits(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and half-size of a cube holding all `points` (k, 3), with a margin."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    half = max(float((high - low).max()) / 2.0 * 1.1, 1e-3)
+    return (low + high) / 2.0, half
+
+
+def draw_before_after(model: Model, before: np.ndarray, after: np.ndarray,
+                      goals: Sequence[Goal], path: Path, title: str, up: str = "z") -> None:
+    """Save a PNG of the figure at `before` and `after` side by side, goals as red crosses.
+
+    Args:
+        model: the figure.
+        before: (nq,) configuration of the left picture (e.g. the start).
+        after: (nq,) configuration of the right picture (e.g. the answer).
+        goals: goals to mark; a dotted line joins each effector to its target.
+        path: the PNG to write (replaced if it exists).
+        title: the figure's title.
+        up: the model's up axis, ``"z"`` (robots) or ``"y"`` (characters).
+    """
+    order = _AXES[up]
+    points = [model.fk_array(q)[:, :3, 3] for q in (before, after)]
+    points += [p[None] for p in map(_goal_point, goals) if p is not None]
+    centre, half = _cube_limits(np.concatenate(points)[:, order])
+    figure = _figure(10.0, 5.0)
+    figure.suptitle(title)
+    for column, (name, q) in enumerate((("before", before), ("after", after)), start=1):
+        ax = figure.add_subplot(1, 2, column, projection="3d")
+        _draw_skeleton(ax, model, q, goals, order)
+        limits = {f"{axis}lim": (centre[i] - half, centre[i] + half)
+                  for i, axis in enumerate("xyz")}
+        names = {f"{axis}label": "xyz"[order[i]] for i, axis in enumerate("xyz")}
+        ax.set(title=name, **limits, **names)
+        ax.set_box_aspect((1.0, 1.0, 1.0))
+    figure.savefig(path, dpi=100)
+
+
+def plot_convergence(histories: Mapping[str, np.ndarray], path: Path, title: str) -> None:
+    """Save a PNG of error (log scale) against iteration, one line per method.
+
+    Args:
+        histories: method name -> (k, 3) `Result.history` (cost, position error, angle error);
+            position errors are drawn solid, angle errors dashed, where they are non-zero.
+        path: the PNG to write (replaced if it exists).
+        title: the figure's title.
+    """
+    figure = _figure(7.0, 4.5)
+    ax = figure.add_subplot(1, 1, 1)
+    for (method, history), colour in zip(histories.items(), _colours(len(histories)),
+                                         strict=True):
+        steps = np.arange(len(history))
+        for column, style, kind in ((1, "-", "position"), (2, "--", "angle")):
+            errors = history[:, column]
+            if (errors > 0).any():
+                ax.plot(steps, np.where(errors > 0, errors, np.nan), style, color=colour,
+                        label=f"{method} ({kind})")
+    ax.set_yscale("log")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("largest error (model units / rad)")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small")
+    figure.savefig(path, dpi=100)
+
+
+def _colours(count: int) -> list[tuple[float, float, float, float]]:
+    """`count` distinct colours from matplotlib's qualitative map."""
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10"]
+    return [cmap(i % 10) for i in range(count)]

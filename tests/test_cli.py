@@ -1,0 +1,202 @@
+"""The ``iksolve`` command: solve, batch, compare, demo, info; exit codes and messages."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from iksolve import plotting
+from iksolve.cli import main
+from iksolve.demo import pose_matrix, scenarios
+from iksolve.figures import builtin_model
+from iksolve.solvers import METHOD_NAMES
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return builtin_model("arm7")
+
+
+def _reachable_poses(model, count: int, seed: int = 0) -> np.ndarray:
+    """(count, 4, 4) flange poses of random configurations: every one is reachable."""
+    rng = np.random.default_rng(seed)
+    return np.stack([model.fk(model.random_configuration(rng))["flange"] for _ in range(count)])
+
+
+def _is_png(path: Path) -> bool:
+    return path.is_file() and path.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_solve_json_reaches_the_target(arm, capsys):
+    target = _reachable_poses(arm, 1)[0][:3, 3]
+    code = main(["solve", "arm7", "-e", "flange", "-t", *map(str, target), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert out["success"] is True and out["status"] == "converged"
+    assert len(out["q"]) == arm.config_size and out["dof_names"] == list(arm.dof_names)
+    assert out["method"] == "dls" and out["iterations"] >= 1 and out["time"] >= 0
+    reached = arm.fk(np.array(out["q"]))["flange"][:3, 3]
+    assert np.linalg.norm(reached - target) <= 1e-4
+    assert out["position_error"] <= 1e-4
+
+
+def test_solve_rpy_is_a_pose_goal(arm, capsys):
+    rpy = (np.pi, 0.1, 0.3)
+    pose = pose_matrix((0.45, 0.15, 0.35), rpy)
+    args = ["solve", "arm7", "-e", "flange", "-t", "0.45", "0.15", "0.35", "--rpy",
+            *map(str, rpy), "--method", "lm", "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    reached = arm.fk(np.array(out["q"]))["flange"]
+    assert np.allclose(reached[:3, 3], pose[:3, 3], atol=1e-4)
+    assert np.allclose(reached[:3, :3], pose[:3, :3], atol=1e-3)
+
+
+def test_solve_human_summary(capsys):
+    assert main(["solve", "arm7", "-e", "flange", "-t", "0.4", "0.2", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("reached: converged") and "q = [" in out
+
+
+def test_solve_unreachable_exits_1(capsys):
+    args = ["solve", "arm7", "-e", "flange", "-t", "3", "0", "0", "--restarts", "0", "--json"]
+    assert main(args) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["success"] is False and out["status"] != "converged"
+    assert out["position_error"] > 1.0
+
+
+def test_bad_effector_exits_2_with_one_line(capsys):
+    assert main(["solve", "arm7", "-e", "no_such_frame", "-t", "0", "0", "0.5"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "no_such_frame" in lines[0]
+    assert "Traceback" not in captured.err and captured.out == ""
+
+
+def test_bad_option_and_usage_errors_exit_2(capsys):
+    assert main(["solve", "arm7", "-e", "flange", "-t", "0", "0", "0.5", "--tolerance",
+                 "-1"]) == 2
+    assert "tolerance" in capsys.readouterr().err
+    assert main(["info", "arm8"]) == 2
+    assert "neither a file nor a built-in figure" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as usage:
+        main(["solve", "arm7", "-e", "flange", "-t", "0", "0", "0.5", "--method", "nope"])
+    assert usage.value.code == 2
+
+
+def test_debug_shows_the_traceback():
+    with pytest.raises(ValueError, match="no_such_frame"):
+        main(["solve", "arm7", "-e", "no_such_frame", "-t", "0", "0", "0.5", "--debug"])
+
+
+def test_batch_writes_npz_and_refuses_to_overwrite(arm, tmp_path, capsys):
+    poses = _reachable_poses(arm, 300, seed=1)  # more than one chunk: a progress bar
+    targets, out = tmp_path / "targets.npy", tmp_path / "out.npz"
+    np.save(targets, poses[:, :3, 3])
+    assert main(["batch", "arm7", "-e", "flange", str(targets), "-o", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "300/300" in captured.out and "300/300" in captured.err
+    with np.load(out, allow_pickle=False) as data:
+        assert data["q"].shape == (300, arm.config_size)
+        assert data["success"].all() and (data["status"] == "converged").all()
+        assert (data["position_error"] <= 1e-4).all() and data["angle_error"].shape == (300,)
+        assert data["iterations"].shape == (300,)
+        assert list(data["dof_names"]) == list(arm.dof_names)
+        for i in (0, 150, 299):
+            assert np.linalg.norm(arm.fk(data["q"][i])["flange"][:3, 3] - poses[i, :3, 3]) < 1e-4
+    before = out.read_bytes()
+    assert main(["batch", "arm7", "-e", "flange", str(targets), "-o", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err and out.read_bytes() == before
+    assert main(["batch", "arm7", "-e", "flange", str(targets), "-o", str(targets),
+                 "--force"]) == 2
+    assert np.load(targets).shape == (300, 3)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.npz", "targets.npy"]
+
+
+def test_batch_poses_trajectory_and_force(arm, tmp_path, capsys):
+    path = [arm.rest_pose() + t * np.linspace(0.1, 0.4, arm.config_size)
+            for t in np.linspace(0.0, 1.0, 5)]  # a smooth motion, within the limits
+    poses = np.stack([arm.fk(q)["flange"] for q in path])
+    poses[-1, :3, 3] = (3.0, 0.0, 0.0)  # out of reach
+    targets, out = tmp_path / "poses.npy", tmp_path / "out.npz"
+    np.save(targets, poses)
+    out.write_bytes(b"old")
+    args = ["batch", "arm7", "-e", "flange", str(targets), "-o", str(out), "--trajectory",
+            "--method", "lm", "--force", "--restarts", "2"]
+    assert main(args) == 1
+    assert "4/5 targets reached" in capsys.readouterr().out
+    with np.load(out) as data:
+        assert data["success"].tolist() == [True, True, True, True, False]
+        assert data["angle_error"][:4].max() <= 1e-3
+
+
+def test_batch_bad_targets_exit_2(tmp_path, capsys):
+    targets, out = tmp_path / "bad.npy", tmp_path / "out.npz"
+    np.save(targets, np.zeros((4, 2)))
+    assert main(["batch", "arm7", "-e", "flange", str(targets), "-o", str(out)]) == 2
+    assert "(N, 3) or (N, 4, 4)" in capsys.readouterr().err
+    assert not out.exists()
+    assert main(["batch", "arm7", "-e", "flange", str(tmp_path / "missing.npy"), "-o",
+                 str(out)]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_compare_table_and_plot(tmp_path, capsys):
+    picture = tmp_path / "convergence.png"
+    args = ["compare", "arm7", "-e", "flange", "-t", "0.4", "0.2", "0.5", "--restarts", "1",
+            "--plot", str(picture)]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    header, *rows = out.splitlines()
+    assert header.split()[:3] == ["method", "status", "iterations"] and "time ms" in header
+    table = {row.split()[0]: row.split()[1] for row in rows[1:len(METHOD_NAMES) + 1]}
+    assert set(table) == set(METHOD_NAMES)
+    assert table["dls"] == "converged" and table["lm"] == "converged"
+    assert table["inverse"] == "n/a" and table["analytic"] == "n/a"
+    assert "n/a inverse: method 'inverse' needs a square system" in out
+    assert _is_png(picture)
+
+
+def test_demo_writes_pictures_and_reports_every_scenario(tmp_path, capsys):
+    out_dir = tmp_path / "pictures"
+    out_dir.mkdir()
+    (out_dir / "notes.txt").write_text("mine")
+    assert main(["demo", "--out", str(out_dir)]) == 0
+    out = capsys.readouterr().out
+    names = [s.name for s in scenarios()]
+    rows = {line.split()[0]: line for line in out.splitlines() if line.split()[:1] != []}
+    for name in names:
+        assert name in rows and _is_png(out_dir / f"{name}.png")
+    assert _is_png(out_dir / "convergence.png")
+    assert " NO " in rows["unreachable"] and "converged" not in rows["unreachable"]
+    assert "unreachable: not reached" in out
+    assert all(" yes " in rows[name] for name in names if name != "unreachable")
+    assert (out_dir / "notes.txt").read_text() == "mine"
+    assert len(list(out_dir.iterdir())) == len(names) + 2
+
+
+def test_without_matplotlib(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(plotting, "available", lambda: False)
+    out_dir = tmp_path / "pictures"
+    assert main(["demo", "--out", str(out_dir)]) == 0
+    captured = capsys.readouterr()
+    assert "unreachable" in captured.out and "pip install 'iksolve[plot]'" in captured.err
+    assert not out_dir.exists()
+    args = ["compare", "arm7", "-e", "flange", "-t", "0.4", "0.2", "0.5", "--plot",
+            str(tmp_path / "c.png")]
+    assert main(args) == 2
+    assert "pip install 'iksolve[plot]'" in capsys.readouterr().err
+
+
+def test_info_through_the_console_script():
+    script = Path(sys.executable).parent / "iksolve"
+    done = subprocess.run([str(script), "info", "arm7"], capture_output=True, text=True,
+                          timeout=60, check=False)
+    assert done.returncode == 0, done.stderr
+    assert "flange" in done.stdout and "joint7" in done.stdout
