@@ -1,0 +1,152 @@
+"""Solvers property-tested on random figures and awkward goals: never NaN, never out of limits.
+
+Random trees of every compiled joint type (1 to 60 DOFs), random goals including unreachable
+ones, goals at the base, a straight (singular) arm, zero-length bones, duplicate and
+conflicting goals and extreme weights.
+"""
+
+import threading
+import time
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import iksolve as ik
+from iksolve.solvers import STATUSES
+from strategies import random_models
+
+COMPILED = ("dls", "lm", "pinv", "cg", "sdls", "transpose")
+KINDS = ("fixed", "hinge", "prismatic", "ball", "spherical", "translation", "free", "mimic",
+         "channels")
+
+
+def _quaternions_unit(model, q):
+    return all(abs(np.linalg.norm(q[i:i + 4]) - 1) < 1e-9 for i in model._quat_q)
+
+
+def _check(model, result, tolerance=1e-4, angle_tolerance=1e-3):
+    assert np.isfinite(result.q).all()
+    assert model.within_limits(result.q) and _quaternions_unit(model, result.q)
+    assert result.status in STATUSES
+    met = result.position_error <= tolerance and result.angle_error <= angle_tolerance
+    assert result.success == met
+    assert (result.status == "converged") == result.success
+
+
+@st.composite
+def goal_sets(draw, model):
+    """1-4 goals of random kinds on random frames, some unreachable, some with huge weights."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    goals = []
+    for _ in range(draw(st.integers(1, 4))):
+        frame = model.joint_names[rng.integers(len(model.joint_names))]
+        weight = float(draw(st.sampled_from([1.0, 1e-6, 1e6, 0.3])))
+        fk = model.fk(model.random_configuration(rng))[frame]
+        target = fk[:3, 3] * draw(st.sampled_from([1.0, 1.0, 100.0]))  # sometimes far away
+        kind = draw(st.sampled_from(["position", "pose", "orientation", "aim", "distance"]))
+        if kind == "position":
+            goals.append(ik.Position(frame, target, weight=weight))
+        elif kind == "pose":
+            pose = fk.copy()
+            pose[:3, 3] = target
+            goals.append(ik.Pose(frame, pose, weight=weight))
+        elif kind == "orientation":
+            goals.append(ik.Orientation(frame, fk, weight=weight))
+        elif kind == "aim":
+            goals.append(ik.Aim(frame, axis=rng.normal(size=3), point=target, weight=weight))
+        else:
+            goals.append(ik.Distance(frame, float(rng.uniform(0, 2)), target=target,
+                                     weight=weight))
+    if draw(st.booleans()):
+        goals.append(goals[0])  # a duplicate goal on one effector
+    return goals
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.data(), st.sampled_from(COMPILED))
+def test_random_models_and_goals(data, method):
+    model = data.draw(random_models(max_frames=12, kinds=KINDS))
+    goals = data.draw(goal_sets(model))
+    result = ik.solve(model, goals, method=method, max_iterations=20, restarts=1)
+    _check(model, result)
+
+
+def _chain(length, bone=0.3):
+    builder = ik.ModelBuilder(f"chain{length}")
+    parent = None
+    for i in range(length):
+        offset = (0.0, 0.0, 0.0) if i == 0 else (0.0, bone if i % 7 else 0.0, 0.0)
+        builder.add(f"j{i}", ik.Ball(lower=-2, upper=2), parent=parent, offset=offset)
+        parent = f"j{i}"
+    builder.add("tip", parent=parent, offset=(0, bone, 0))
+    return builder.build()
+
+
+def test_sixty_dofs_with_zero_length_bones():
+    model = _chain(20)  # 60 DOFs; every 7th bone has zero length
+    assert model.dof_count == 60
+    target = model.fk(model.random_configuration(3))["tip"][:3, 3]
+    for method in COMPILED:
+        result = ik.solve(model, [ik.Position("tip", target)], method=method, max_iterations=30)
+        _check(model, result)
+
+
+def test_goal_at_the_base_and_at_a_singularity():
+    model = _chain(3)
+    straight_up = model.fk(np.zeros(9))["tip"][:3, 3] * 1.0  # arm fully stretched: singular
+    for method in COMPILED:
+        for target in (np.zeros(3), straight_up, straight_up * 1.0001):
+            result = ik.solve(model, [ik.Position("tip", target)], method=method,
+                              q0=np.zeros(9), max_iterations=30)
+            _check(model, result)
+
+
+def test_conflicting_goals_fail_honestly():
+    model = _chain(3)
+    goals = [ik.Position("tip", (0.5, 0.0, 0.0)), ik.Position("tip", (-0.5, 0.0, 0.0))]
+    for method in COMPILED:
+        result = ik.solve(model, goals, method=method, max_iterations=30)
+        _check(model, result)
+        assert not result.success
+
+
+def test_time_limits_are_honoured_within_a_few_milliseconds():
+    model = _chain(20)
+    goal = [ik.Position("tip", (50.0, 0.0, 0.0))]  # unreachable: runs until the limit
+    for method in ("dls", "sdls", "pinv"):
+        start = time.perf_counter()
+        result = ik.solve(model, goal, method=method, time_limit=0.02, restarts=10_000,
+                          max_iterations=10_000, stall_iterations=10_000)
+        elapsed = time.perf_counter() - start
+        assert result.status == "time_limit"
+        assert elapsed < 0.02 + 0.01
+
+
+def test_solve_and_batch_from_several_threads_on_one_model():
+    from iksolve.figures import arm7
+
+    model = arm7()
+    rng = np.random.default_rng(0)
+    targets = np.stack([model.fk(model.random_configuration(rng))["flange"] for _ in range(40)])
+    expected = [ik.solve(model, [ik.Pose("flange", t)]).q for t in targets[:8]]
+    expected_batch = ik.solve_batch(model, "flange", targets).q
+    failures = []
+
+    def work(k):
+        try:
+            for i, target in enumerate(targets[:8]):
+                q = ik.solve(model, [ik.Pose("flange", target)]).q
+                if not np.array_equal(q, expected[i]):
+                    failures.append(("solve", k, i))
+            if not np.array_equal(ik.solve_batch(model, "flange", targets).q, expected_batch):
+                failures.append(("batch", k))
+        except Exception as err:  # reported below
+            failures.append(("error", k, repr(err)))
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert failures == []
