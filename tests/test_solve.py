@@ -347,3 +347,12 @@ def test_analytic_pole_sets_the_knee_direction():
         assert abs(knee @ normal) < 1e-9  # ... in the plane of hip, pole and target
     with pytest.raises(ik.InputError, match="pole"):
         ik.solve(leg, [ik.Position("ankle", target)], method="analytic", pole=(1, 2))
+
+
+def test_start_outside_the_limits_is_clamped_with_a_warning():
+    start = ARM.rest_pose()
+    start[3] = 1.0  # joint4 must stay below -0.0698
+    target = ARM.fk(ARM.rest_pose())["flange"][:3, 3]
+    with pytest.warns(ik.IKWarning, match=r"q0 is outside the joint limits at coordinate 3"):
+        result = ik.solve(ARM, [ik.Position("flange", target)], q0=start)
+    assert result.success and ARM.within_limits(result.q)

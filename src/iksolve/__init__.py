@@ -5,7 +5,7 @@ The public contract is re-exported here; see ``DESIGN.md`` of the project.
 
 from . import geometry
 from .camera import Camera
-from .errors import FormatError, IKError, InputError, ModelError
+from .errors import FormatError, IKError, IKWarning, InputError, ModelError
 from .goals import Aim, Distance, Goal, Orientation, Pose, Position
 from .io import BvhWarning, Motion, load, load_bvh, load_skel, load_urdf, save_bvh, save_skel
 from .joints import (
@@ -60,6 +60,7 @@ __all__ = [
     "Free",
     "Hinge",
     "IKError",
+    "IKWarning",
     "InputError",
     "Joint",
     "Mimic",

@@ -34,3 +34,7 @@ class FormatError(ModelError):
         if line is not None:
             where = f"{where}:{line}"
         super().__init__(f"{where}: {reason}")
+
+
+class IKWarning(UserWarning):
+    """Something was adjusted rather than refused (e.g. a start outside the joint limits)."""

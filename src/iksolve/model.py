@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import difflib
 import functools
+import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import joints as jt
-from .errors import InputError, ModelError
+from .errors import IKWarning, InputError, ModelError
 from .kernels import kinematics as kin
 
 
@@ -422,6 +423,18 @@ class Model:
         for qi in self._quat_q:
             out[qi:qi + 4] /= np.linalg.norm(out[qi:qi + 4])
         return out
+
+    def clamp_start(self, q: Sequence[float] | np.ndarray, argument: str = "q0") -> np.ndarray:
+        """`clamp(q)`, warning (IKWarning, naming `argument` and the DOF) if q was outside."""
+        arr = self.check_config(q, argument)
+        outside = np.nonzero((arr < self.lower - 1e-12) | (arr > self.upper + 1e-12))[0]
+        if outside.size:
+            i = int(outside[0])
+            warnings.warn(f"{argument} is outside the joint limits at coordinate {i} "
+                          f"({arr[i]:.6g} not in [{self.lower[i]:.6g}, {self.upper[i]:.6g}]); "
+                          f"clamped ({outside.size} coordinate(s) in all)", IKWarning,
+                          stacklevel=3)
+        return self.clamp(arr)
 
     def within_limits(self, q: Sequence[float] | np.ndarray, tol: float = 0.0) -> bool:
         """True when every coordinate of `q` is within [lower - tol, upper + tol]."""

@@ -57,7 +57,7 @@ def _start(model: Model, q0: Sequence[float] | np.ndarray | None) -> np.ndarray:
     """The starting configuration: the rest pose, or q0 checked and clamped to the limits."""
     if q0 is None:
         return model.rest_pose()
-    return model.clamp(model.check_config(q0, "q0"))
+    return model.clamp_start(q0, "q0")
 
 
 def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
@@ -107,7 +107,7 @@ def solve(
         model: the figure.
         goals: one goal or a list of goals (stacked into one system).
         q0: (nq,) start; None starts from the rest pose (the same goals give the same answer).
-            A q0 outside the limits is clamped to them.
+            A q0 outside the limits is clamped to them with an `IKWarning`.
         method: one of `METHOD_NAMES`.
         active: optional (nv,) bool mask of DOFs the solve may move.
         frozen: frame names whose joints stay fixed.

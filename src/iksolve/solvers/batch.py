@@ -79,7 +79,7 @@ def _starts(model: Model, q0: np.ndarray | None, count: int) -> np.ndarray:
                          f"{model.config_size}), got {arr.shape}")
     if not np.isfinite(arr).all():
         raise InputError("q0 contains NaN or inf")
-    return np.stack([model.clamp(row) for row in arr])
+    return np.stack([model.clamp_start(row, f"q0[{i}]") for i, row in enumerate(arr)])
 
 
 def solve_batch(
@@ -99,7 +99,7 @@ def solve_batch(
         effector: the frame that should reach each target.
         targets: (N, 3) world points (position goals) or (N, 4, 4) world poses (pose goals).
         q0: None (every target starts from the rest pose), one (nq,) start for all, or
-            (N, nq) starts, one per target (warm starts). Clamped to the limits.
+            (N, nq) starts, one per target (warm starts). Clamped to the limits (IKWarning).
         method: a Jacobian method (dls, lm, pinv, cg, sdls, transpose, inverse).
         trajectory: solve targets in order, each from the previous answer (q0 starts the
             first); one core.
