@@ -1,6 +1,6 @@
-"""The ``iksolve`` command line: ``info``, ``solve``, ``batch``, ``compare`` and ``demo``.
+"""The ``iksolve`` command line: ``info``, ``solve``, ``batch``, ``compare``, ``demo``, ``view``.
 
-MODEL is a file (.skel) or the name of a built-in figure (``arm6``, ``arm7``, ``humanoid``); an
+MODEL is a file (.skel, .urdf, .bvh) or the name of a built-in figure (``arm6``, ``arm7``, ``humanoid``); an
 existing file of that name wins. Exit status: 0 on success, 1 when a goal was not reached,
 2 for bad input (one line on stderr; ``--debug`` shows the traceback).
 """
@@ -226,6 +226,16 @@ def _demo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _view(args: argparse.Namespace) -> int:
+    from . import viewer
+    from .io import load_bvh
+
+    is_bvh = Path(args.model).suffix.lower() == ".bvh"
+    model, motion = load_bvh(args.model) if is_bvh else (open_model(args.model), None)
+    viewer.run(model, motion, args.effector, args.method, args.port)
+    return EXIT_OK
+
+
 def _common() -> argparse.ArgumentParser:
     """Flags every subcommand takes (``--debug`` may also come after the subcommand)."""
     common = argparse.ArgumentParser(add_help=False)
@@ -313,13 +323,28 @@ def _add_demo(commands: argparse._SubParsersAction, common: argparse.ArgumentPar
     demo.set_defaults(run=_demo)
 
 
+def _add_view(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    view = commands.add_parser(
+        "view", parents=[common], help="a browser page to drag goals (needs viser)",
+        description="Serve a 3D page on localhost: drag a goal gizmo per effector and the "
+                    "figure re-solves live; a .bvh model also gets a timeline to play its "
+                    "motion. Runs until Ctrl-C.")
+    view.add_argument("model", help="a .skel, .bvh or URDF file, or a built-in figure "
+                                    "(arm6, arm7, humanoid)")
+    view.add_argument("--port", type=int, default=8080, help="port to serve on (default: 8080)")
+    view.add_argument("-e", "--effector", action="extend", nargs="+", metavar="E",
+                      help="frames that get a gizmo (default: up to 4 leaves of the tree)")
+    view.add_argument("--method", default="dls", choices=METHOD_NAMES)
+    view.set_defaults(run=_view)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``iksolve`` command."""
     parser = argparse.ArgumentParser(prog="iksolve", description="Inverse kinematics.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     commands = parser.add_subparsers(dest="command", required=True)
     common = _common()
-    for add in (_add_info, _add_solve, _add_batch, _add_compare, _add_demo):
+    for add in (_add_info, _add_solve, _add_batch, _add_compare, _add_demo, _add_view):
         add(commands, common)
     return parser
 

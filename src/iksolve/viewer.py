@@ -1,0 +1,392 @@
+"""A browser viewer (``iksolve view``): drag goal gizmos and watch the figure re-solve live.
+
+viser is optional (``pip install 'iksolve[viewer]'``) and imported only when a `Viewer` is
+built. The page shows the figure (boxes of ``.skel`` models, else link frames) with bones
+from each frame to its parent, one transform gizmo per effector, a method dropdown, an
+"orientation" checkbox (Pose goals instead of Position goals) and the last solve's numbers;
+a BVH clip adds a frame slider and a play checkbox.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import threading
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .errors import IKError, InputError
+from .goals import Goal, Pose, Position
+from .io import Motion
+from .model import Model
+from .solvers import METHOD_NAMES, Result, solve
+
+if TYPE_CHECKING:
+    import viser
+
+INSTALL_HINT = "pip install 'iksolve[viewer]'"
+MAX_DEFAULT_EFFECTORS = 4  # default gizmos: the leaves farthest from the root, at most this many
+SOLVE_OPTIONS = {"restarts": 0, "max_iterations": 50}  # one short solve per drag event
+_BOX_COLOR = (70, 130, 180)
+_BONE_COLOR = (40, 40, 40)
+_VIEW_DIRECTIONS = {"+y": (0.6, 0.35, 1.0), "+z": (1.0, -0.6, 0.35)}  # from the figure's center
+
+
+def available() -> bool:
+    """True when viser can be imported."""
+    return importlib.util.find_spec("viser") is not None
+
+
+def _viser() -> Any:
+    """The viser module; InputError with the install hint when it is missing."""
+    if not available():
+        raise InputError(f"the viewer needs viser: {INSTALL_HINT}")
+    import viser
+
+    return viser
+
+
+def _depths(model: Model) -> np.ndarray:
+    """Root-to-frame path length of every frame at the origins (no motion)."""
+    depth = np.zeros(len(model.nodes))
+    for i, node in enumerate(model.nodes):
+        step = float(np.linalg.norm(node.origin[:3, 3]))
+        depth[i] = step + (depth[node.parent] if node.parent >= 0 else 0.0)
+    return depth
+
+
+def default_effectors(model: Model) -> tuple[str, ...]:
+    """Up to `MAX_DEFAULT_EFFECTORS` leaves of the tree, the farthest from the root, in order."""
+    parents = {node.parent for node in model.nodes}
+    leaves = [i for i in range(len(model.nodes)) if i not in parents]
+    depth = _depths(model)
+    chosen = sorted(sorted(leaves, key=lambda i: -depth[i])[:MAX_DEFAULT_EFFECTORS])
+    return tuple(model.nodes[i].name for i in chosen)
+
+
+def up_direction(world: np.ndarray) -> str:
+    """``"+y"`` when the frames `world` (nj, 4, 4) span more of y than of z, else ``"+z"``."""
+    points = world[:, :3, 3]
+    extent = points.max(axis=0) - points.min(axis=0)
+    return "+y" if extent[1] > extent[2] else "+z"
+
+
+def camera_pose(world: np.ndarray, up: str) -> tuple[np.ndarray, np.ndarray]:
+    """A camera position and look-at point that frame the frames `world` (nj, 4, 4)."""
+    points = world[:, :3, 3]
+    low, high = points.min(axis=0), points.max(axis=0)
+    center, size = (low + high) / 2, max(float(np.max(high - low)), 1e-3)
+    direction = np.array(_VIEW_DIRECTIONS[up]) / np.linalg.norm(_VIEW_DIRECTIONS[up])
+    return center + 1.6 * size * direction, center
+
+
+def _wxyz(rotation: np.ndarray) -> np.ndarray:
+    """The (w, x, y, z) unit quaternion of a (3, 3) rotation matrix."""
+    return np.asarray(_viser().transforms.SO3.from_matrix(rotation).wxyz)
+
+
+def _rotation(wxyz: Sequence[float] | np.ndarray) -> np.ndarray:
+    """The (3, 3) rotation matrix of a (w, x, y, z) quaternion."""
+    return np.asarray(_viser().transforms.SO3(np.asarray(wxyz, dtype=float)).as_matrix())
+
+
+def status_text(result: Result) -> str:
+    """The panel's markdown for one solve."""
+    verdict = "reached" if result.success else "not reached"
+    return (f"**{verdict}**: {result.status} ({result.method})  \n"
+            f"iterations: {result.iterations}  \n"
+            f"position error: {result.position_error:.3g}  \n"
+            f"angle error: {result.angle_error:.3g} rad  \n"
+            f"time: {result.time * 1e3:.2f} ms")
+
+
+class _Figure:
+    """The scene nodes of the figure: bones, and boxes (or link frames), moved by `update`."""
+
+    def __init__(self, scene: viser.SceneApi, model: Model, world: np.ndarray):
+        self.model = model
+        self.parents = np.array([node.parent for node in model.nodes])
+        self.children = np.flatnonzero(self.parents >= 0)
+        size = model.characteristic_length
+        self.bones = scene.add_line_segments("/figure/bones", self._bone_points(world),
+                                             _BONE_COLOR, thickness=0.01 * size)
+        self.boxes = {i: self._add_box(scene, i, node.box)
+                      for i, node in enumerate(model.nodes) if node.box is not None}
+        self.frames = {} if self.boxes else {
+            i: scene.add_frame(f"/figure/frame{i}", axes_length=0.06 * size,
+                               axes_radius=0.004 * size)
+            for i in range(len(model.nodes))}
+        self.update(world)
+
+    @staticmethod
+    def _add_box(scene: viser.SceneApi, index: int, box: np.ndarray) -> viser.BoxHandle:
+        """A box of the (2, 3) local corners `box` (placed by `update`)."""
+        return scene.add_box(f"/figure/box{index}", color=_BOX_COLOR,
+                             dimensions=tuple(np.abs(box[1] - box[0])))
+
+    def _bone_points(self, world: np.ndarray) -> np.ndarray:
+        """(N, 2, 3) segments from each frame's parent origin to its origin."""
+        if not len(self.children):
+            return np.zeros((1, 2, 3))  # a single-frame model: one empty segment
+        return np.stack([world[self.parents[self.children], :3, 3],
+                         world[self.children, :3, 3]], axis=1)
+
+    def update(self, world: np.ndarray) -> None:
+        """Move every node to the (nj, 4, 4) world transforms `world`."""
+        self.bones.points = self._bone_points(world).astype(np.float32)
+        for i, handle in self.boxes.items():
+            center = self.model.nodes[i].box.mean(axis=0)
+            handle.position = world[i, :3, :3] @ center + world[i, :3, 3]
+            handle.wxyz = _wxyz(world[i, :3, :3])
+        for i, handle in self.frames.items():
+            handle.position = world[i, :3, 3]
+            handle.wxyz = _wxyz(world[i, :3, :3])
+
+
+class Viewer:
+    """A viser server showing `model`, with one draggable goal per effector.
+
+    Every drag event (and `move_goal`) solves all gizmo goals from the current pose with
+    ``iksolve.solve(..., restarts=0, max_iterations=50)`` and redraws the figure.
+
+    Args:
+        model: the figure.
+        motion: optional BVH clip of `model`: adds a frame slider and a play checkbox.
+        effectors: frames that get a gizmo (default: `default_effectors`).
+        method: the initial solve method, one of `METHOD_NAMES`.
+        port: the server's port (0: any free port; see `port` after construction).
+        host: the address to listen on.
+
+    Raises:
+        InputError: viser missing, an unknown effector or method, or a motion of
+            another model.
+    """
+
+    def __init__(self, model: Model, motion: Motion | None = None,
+                 effectors: Sequence[str] | None = None, method: str = "dls",
+                 port: int = 8080, host: str = "127.0.0.1"):
+        viser = _viser()
+        if method not in METHOD_NAMES:
+            raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
+        if motion is not None and motion.frames.shape[1:] != (model.config_size,):
+            raise InputError(f"motion frames have {motion.frames.shape[1]} columns; the model "
+                             f"has {model.config_size} coordinates")
+        self.model, self.motion, self.method = model, motion, method
+        self.effectors = tuple(effectors) if effectors else default_effectors(model)
+        for name in self.effectors:
+            model.frame_index(name)
+        self.q = model.rest_pose() if motion is None else model.clamp(motion.frames[0])
+        self.frame = 0
+        self.last_result: Result | None = None
+        self._lock = threading.RLock()
+        self._closed = threading.Event()
+        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        world = model.fk_array(self.q)
+        self._set_view(world)
+        self._figure = _Figure(self.server.scene, model, world)
+        self._targets = {name: world[model.frame_index(name)].copy() for name in self.effectors}
+        self._gizmos = {name: self._add_gizmo(name) for name in self.effectors}
+        self._add_panel()
+        if motion is not None:
+            self._add_timeline(motion)
+        self._solve()  # compiles the kernels now, not on the first drag; shows the numbers
+
+    # ----------------------------------------------------------------- public
+    @property
+    def port(self) -> int:
+        """The port the server listens on."""
+        return self.server.get_port()
+
+    @property
+    def url(self) -> str:
+        """The page's address."""
+        return f"http://{self.server.get_host()}:{self.port}/"
+
+    @property
+    def orientation(self) -> bool:
+        """True when the goals are Pose goals (the "orientation" checkbox)."""
+        return bool(self._orientation.value)
+
+    @orientation.setter
+    def orientation(self, value: bool) -> None:
+        self._orientation.value = bool(value)
+
+    @property
+    def playing(self) -> bool:
+        """True while the motion plays (the "play" checkbox); False without a motion."""
+        return self.motion is not None and bool(self._play.value)
+
+    @playing.setter
+    def playing(self, value: bool) -> None:
+        if self.motion is None:
+            raise InputError("this viewer has no motion to play")
+        self._play.value = bool(value)
+
+    def goals(self) -> list[Goal]:
+        """The goals of the gizmos: Position goals, or Pose goals with `orientation`."""
+        if self.orientation:
+            return [Pose(name, target) for name, target in self._targets.items()]
+        return [Position(name, target[:3, 3]) for name, target in self._targets.items()]
+
+    def move_goal(self, effector: str, position: Sequence[float] | np.ndarray,
+                  rotation: np.ndarray | None = None) -> Result | None:
+        """Move an effector's gizmo (what a drag does) and re-solve from the current pose.
+
+        Args:
+            effector: one of `effectors`.
+            position: (3,) world position of the goal.
+            rotation: optional (3, 3) world rotation of the goal (used with `orientation`).
+
+        Returns:
+            The solve's `Result`, also kept as `last_result` (None when the solve failed;
+            the panel then shows the error).
+        """
+        if effector not in self._targets:
+            raise InputError(f"effector {effector!r} has no gizmo; gizmos: {self.effectors}")
+        with self._lock:
+            result = self._retarget(effector, position, rotation)
+            self._place_gizmo(effector)
+        return result
+
+    def set_frame(self, index: int) -> None:
+        """Show frame `index` of the motion; the gizmos move to the effectors there."""
+        if self.motion is None:
+            raise InputError("this viewer has no motion")
+        if not 0 <= index < self.motion.frame_count:
+            raise InputError(f"frame {index} out of range 0..{self.motion.frame_count - 1}")
+        with self._lock:
+            self.frame = index
+            self._timeline.value = index
+            self._show(self.model.clamp(self.motion.frames[index]))
+            self._reset_goals()
+
+    def serve_forever(self) -> None:
+        """Block until `close` is called (or Ctrl-C)."""
+        try:
+            while not self._closed.wait(0.5):
+                pass
+        except KeyboardInterrupt:
+            pass
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Stop the playback thread and the server."""
+        if not self._closed.is_set():
+            self._closed.set()
+            self.server.stop()
+
+    # ----------------------------------------------------------------- scene and panel
+    def _set_view(self, world: np.ndarray) -> None:
+        """The scene's up direction and the initial camera, from the frames `world`."""
+        up = up_direction(world)
+        self.server.scene.set_up_direction(up)
+        position, look_at = camera_pose(world, up)
+        self.server.initial_camera.position = position
+        self.server.initial_camera.look_at = look_at
+
+    def _add_gizmo(self, name: str) -> viser.TransformControlsHandle:
+        """A transform gizmo at the effector's current pose; dragging it re-solves."""
+        target = self._targets[name]
+        gizmo = self.server.scene.add_transform_controls(
+            f"/goals/{self.effectors.index(name)}", scale=0.12 * self.model.characteristic_length,
+            position=target[:3, 3], wxyz=_wxyz(target[:3, :3]), depth_test=False)
+
+        @gizmo.on_update
+        def _(event: viser.TransformControlsEvent) -> None:
+            with self._lock:
+                self._retarget(name, event.target.position, _rotation(event.target.wxyz))
+
+        return gizmo
+
+    def _add_panel(self) -> None:
+        """The method dropdown, the orientation checkbox and the status text."""
+        gui = self.server.gui
+        self._method = gui.add_dropdown("method", METHOD_NAMES, initial_value=self.method)
+        self._orientation = gui.add_checkbox("orientation", False,
+                                             hint="Pose goals instead of Position goals")
+        self._status = gui.add_markdown("drag a gizmo to solve")
+
+        @self._method.on_update
+        def _(_: object) -> None:
+            with self._lock:
+                self.method = str(self._method.value)
+                self._solve()
+
+        @self._orientation.on_update
+        def _(_: object) -> None:
+            with self._lock:
+                self._solve()
+
+    def _add_timeline(self, motion: Motion) -> None:
+        """The frame slider, the play checkbox and the thread that plays the clip."""
+        gui = self.server.gui
+        self._timeline = gui.add_slider("frame", 0, max(motion.frame_count - 1, 1), 1, 0,
+                                        disabled=motion.frame_count < 2)
+        self._play = gui.add_checkbox("play", False)
+
+        @self._timeline.on_update
+        def _(_: object) -> None:
+            if int(self._timeline.value) != self.frame:
+                self.set_frame(int(self._timeline.value))
+
+        threading.Thread(target=self._play_loop, name="iksolve-viewer-play", daemon=True).start()
+
+    def _play_loop(self) -> None:
+        """Advance one frame per frame time while `playing`, until `close`."""
+        assert self.motion is not None
+        period = max(self.motion.frame_time, 1e-3)
+        while not self._closed.wait(period):
+            if self.playing:
+                self.set_frame((self.frame + 1) % self.motion.frame_count)
+
+    # ----------------------------------------------------------------- solving
+    def _retarget(self, effector: str, position: Sequence[float] | np.ndarray,
+                  rotation: np.ndarray | None) -> Result | None:
+        """Set one goal's target and solve all goals (the caller holds the lock)."""
+        target = self._targets[effector]
+        target[:3, 3] = np.asarray(position, dtype=float).reshape(3)
+        if rotation is not None:
+            target[:3, :3] = np.asarray(rotation, dtype=float).reshape(3, 3)
+        return self._solve()
+
+    def _solve(self) -> Result | None:
+        """Solve the gizmo goals from `q`, show the answer and the numbers."""
+        try:
+            result = solve(self.model, self.goals(), q0=self.q, method=self.method,
+                           **SOLVE_OPTIONS)
+        except IKError as error:
+            self._status.content = f"**error**: {error}"
+            return None
+        self.last_result = result
+        self._show(result.q)
+        self._status.content = status_text(result)
+        return result
+
+    def _show(self, q: np.ndarray) -> None:
+        """Make `q` the current pose and redraw the figure."""
+        self.q = np.array(q, dtype=float)
+        with self.server.atomic():
+            self._figure.update(self.model.fk_array(self.q))
+
+    def _reset_goals(self) -> None:
+        """Put every goal (and gizmo) at its effector's pose in `q`."""
+        world = self.model.fk_array(self.q)
+        for name in self.effectors:
+            self._targets[name] = world[self.model.frame_index(name)].copy()
+            self._place_gizmo(name)
+
+    def _place_gizmo(self, name: str) -> None:
+        """Move a gizmo to its goal's target."""
+        target = self._targets[name]
+        self._gizmos[name].position = target[:3, 3]
+        self._gizmos[name].wxyz = _wxyz(target[:3, :3])
+
+
+def run(model: Model, motion: Motion | None = None, effectors: Sequence[str] | None = None,
+        method: str = "dls", port: int = 8080) -> None:
+    """Serve the viewer on localhost and block until Ctrl-C."""
+    viewer = Viewer(model, motion, effectors, method, port)
+    print(f"iksolve viewer at {viewer.url} (Ctrl-C to stop)")
+    viewer.serve_forever()
