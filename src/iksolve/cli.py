@@ -1,8 +1,8 @@
 """The ``iksolve`` command line: ``info``, ``solve``, ``batch``, ``compare``, ``demo``, ``view``.
 
-MODEL is a file (.skel, .urdf, .bvh) or the name of a built-in figure (``arm6``, ``arm7``, ``humanoid``); an
-existing file of that name wins. Exit status: 0 on success, 1 when a goal was not reached,
-2 for bad input (one line on stderr; ``--debug`` shows the traceback).
+MODEL is a file (.skel, .urdf, .bvh) or the name of a built-in figure (``arm6``, ``arm7``,
+``humanoid``); an existing file of that name wins. Exit status: 0 on success, 1 when a goal
+was not reached, 2 for bad input (one line on stderr; ``--debug`` shows the traceback).
 """
 
 from __future__ import annotations
