@@ -115,12 +115,13 @@ def test_time_limits_are_honoured_within_a_few_milliseconds():
     model = _chain(20)
     goal = [ik.Position("tip", (50.0, 0.0, 0.0))]  # unreachable: runs until the limit
     for method in ("dls", "sdls", "pinv"):
+        ik.solve(model, goal, method=method, max_iterations=1)  # compiled before timing
         start = time.perf_counter()
         result = ik.solve(model, goal, method=method, time_limit=0.02, restarts=10_000,
                           max_iterations=10_000, stall_iterations=10_000)
         elapsed = time.perf_counter() - start
         assert result.status == "time_limit"
-        assert elapsed < 0.02 + 0.01
+        assert elapsed < 0.02 + 0.002
 
 
 def test_solve_and_batch_from_several_threads_on_one_model():
@@ -150,3 +151,27 @@ def test_solve_and_batch_from_several_threads_on_one_model():
     for thread in threads:
         thread.join()
     assert failures == []
+
+
+def test_python_families_honour_time_limits_too():
+    model = _chain(20)
+    for method in ("ccd", "fabrik", "lbfgsb"):
+        ik.solve(model, [ik.Position("tip", (0.1, 0.2, 0.0))], method=method, max_iterations=1)
+        start = time.perf_counter()
+        result = ik.solve(model, [ik.Position("tip", (50.0, 0.0, 0.0))], method=method,
+                          time_limit=0.02, restarts=10_000, max_iterations=10_000,
+                          stall_iterations=10_000)
+        elapsed = time.perf_counter() - start
+        assert result.status == "time_limit"
+        assert elapsed < 0.02 + 0.005, method
+
+
+@settings(max_examples=15, deadline=None)
+@given(random_models(max_frames=6), st.integers(0, 2**31))
+def test_lbfgsb_on_every_joint_type_including_custom(model, seed):
+    rng = np.random.default_rng(seed)
+    frame = model.joint_names[rng.integers(len(model.joint_names))]
+    target = model.fk(model.random_configuration(rng))[frame][:3, 3]
+    result = ik.solve(model, [ik.Position(frame, target)], method="lbfgsb", max_iterations=30,
+                      restarts=0)
+    _check(model, result)

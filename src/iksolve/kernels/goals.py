@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kinematics import jacobian
-from .rotation import rotvec_from_matrix
+from .kinematics import jacobian_at
+from .rotation import rotvec_from_matrix_scalars
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
 _DEGENERATE = 1e-12
@@ -30,13 +30,48 @@ def goal_rows(goal_int: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
-def _world_point(world: np.ndarray, frame: int, local: np.ndarray) -> np.ndarray:
-    out = np.empty(3)
-    for r in range(3):
-        out[r] = (world[frame, r, 0] * local[0] + world[frame, r, 1] * local[1]
-                  + world[frame, r, 2] * local[2] + world[frame, r, 3])
-    return out
+@njit(cache=True, inline="always")
+def _world_point(world: np.ndarray, frame: int, flt: np.ndarray, g: int,
+                 at: int) -> tuple[float, float, float]:
+    """World position of the local point flt[g, at:at + 3] carried by joint `frame`."""
+    l0, l1, l2 = flt[g, at], flt[g, at + 1], flt[g, at + 2]
+    return ((world[frame, 0, 0] * l0 + world[frame, 0, 1] * l1 + world[frame, 0, 2] * l2
+             + world[frame, 0, 3]),
+            (world[frame, 1, 0] * l0 + world[frame, 1, 1] * l1 + world[frame, 1, 2] * l2
+             + world[frame, 1, 3]),
+            (world[frame, 2, 0] * l0 + world[frame, 2, 1] * l1 + world[frame, 2, 2] * l2
+             + world[frame, 2, 3]))
+
+
+@njit(cache=True, inline="always")
+def _other_point(world: np.ndarray, other: int, flt: np.ndarray,
+                 g: int) -> tuple[float, float, float]:
+    """A distance goal's second point: its world target, or its point carried by `other`."""
+    if other < 0:
+        return flt[g, 3], flt[g, 4], flt[g, 5]
+    return _world_point(world, other, flt, g, 3)
+
+
+@njit(cache=True, inline="always")
+def _turn_rotvec(world: np.ndarray, frame: int, flt: np.ndarray,
+                 g: int) -> tuple[float, float, float]:
+    """Rotation vector of target @ R_frame^T, the turn still to make (no 3x3 temporary).
+
+    Reads the arrays into scalars once: every array handed on to a compiled helper costs
+    atomic reference-count updates, so the helpers called here take scalars only.
+    """
+    t00, t01, t02 = flt[g, 6], flt[g, 7], flt[g, 8]
+    t10, t11, t12 = flt[g, 9], flt[g, 10], flt[g, 11]
+    t20, t21, t22 = flt[g, 12], flt[g, 13], flt[g, 14]
+    r00, r01, r02 = world[frame, 0, 0], world[frame, 0, 1], world[frame, 0, 2]
+    r10, r11, r12 = world[frame, 1, 0], world[frame, 1, 1], world[frame, 1, 2]
+    r20, r21, r22 = world[frame, 2, 0], world[frame, 2, 1], world[frame, 2, 2]
+    return rotvec_from_matrix_scalars(
+        t00 * r00 + t01 * r01 + t02 * r02, t00 * r10 + t01 * r11 + t02 * r12,
+        t00 * r20 + t01 * r21 + t02 * r22, t10 * r00 + t11 * r01 + t12 * r02,
+        t10 * r10 + t11 * r11 + t12 * r12, t10 * r20 + t11 * r21 + t12 * r22,
+        t20 * r00 + t21 * r01 + t22 * r02, t20 * r10 + t21 * r11 + t22 * r12,
+        t20 * r20 + t21 * r21 + t22 * r22)
 
 
 @njit(cache=True)
@@ -53,7 +88,7 @@ def evaluate_goals(
         kind, frame, other = goal_int[g, 0], goal_int[g, 1], goal_int[g, 2]
         w = goal_flt[g, 18]
         r0 = rows[g]
-        p = _world_point(world, frame, goal_flt[g, 0:3])
+        p = _world_point(world, frame, goal_flt, g, 0)
         errors[g, 0] = -1.0
         errors[g, 1] = -1.0
         if kind == POSITION or kind == POSE:
@@ -64,51 +99,52 @@ def evaluate_goals(
                 sq += d * d
             errors[g, 0] = np.sqrt(sq)
         if kind == ORIENTATION or kind == POSE:
-            turn = np.empty((3, 3))
-            for a in range(3):
-                for b in range(3):
-                    turn[a, b] = (goal_flt[g, 6 + 3 * a] * world[frame, b, 0]
-                                  + goal_flt[g, 7 + 3 * a] * world[frame, b, 1]
-                                  + goal_flt[g, 8 + 3 * a] * world[frame, b, 2])
-            rv = rotvec_from_matrix(turn)
+            rv = _turn_rotvec(world, frame, goal_flt, g)
             off = r0 + (3 if kind == POSE else 0)
             for r in range(3):
                 residual[off + r] = w * rv[r]
             errors[g, 1] = np.sqrt(rv[0] ** 2 + rv[1] ** 2 + rv[2] ** 2)
         if kind == AIM:
-            axis, look, length = _aim_vectors(world, frame, goal_flt[g], p)
+            a0, a1, a2, k0, k1, k2, length = _aim_vectors(world, frame, goal_flt, g, p)
+            c0 = a1 * k2 - a2 * k1
+            c1 = a2 * k0 - a0 * k2
+            c2 = a0 * k1 - a1 * k0
+            seen = length > _DEGENERATE
+            residual[r0] = w * (k0 - a0) if seen else 0.0
+            residual[r0 + 1] = w * (k1 - a1) if seen else 0.0
+            residual[r0 + 2] = w * (k2 - a2) if seen else 0.0
             dot = 0.0
-            cross = np.empty(3)
-            cross[0] = axis[1] * look[2] - axis[2] * look[1]
-            cross[1] = axis[2] * look[0] - axis[0] * look[2]
-            cross[2] = axis[0] * look[1] - axis[1] * look[0]
-            for r in range(3):
-                residual[r0 + r] = w * (look[r] - axis[r]) if length > _DEGENERATE else 0.0
-                dot += axis[r] * look[r]
-            errors[g, 1] = (np.arctan2(np.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2),
-                                       dot) if length > _DEGENERATE else 0.0)
+            dot += a0 * k0
+            dot += a1 * k1
+            dot += a2 * k2
+            errors[g, 1] = (np.arctan2(np.sqrt(c0 ** 2 + c1 ** 2 + c2 ** 2), dot)
+                            if seen else 0.0)
         if kind == DISTANCE:
-            q = goal_flt[g, 3:6].copy() if other < 0 else _world_point(world, other,
-                                                                         goal_flt[g, 3:6])
+            q = _other_point(world, other, goal_flt, g)
             dist = np.sqrt((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2)
             residual[r0] = w * (goal_flt[g, 19] - dist)
             errors[g, 0] = abs(goal_flt[g, 19] - dist)
 
 
-@njit(cache=True)
-def _aim_vectors(world: np.ndarray, frame: int, flt: np.ndarray,
-                 p: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """World aim axis (unit), unit direction from p to the aim point, and that distance."""
-    axis = np.empty(3)
-    look = np.empty(3)
-    for r in range(3):
-        axis[r] = world[frame, r, 0] * flt[15] + world[frame, r, 1] * flt[16] + world[
-            frame, r, 2] * flt[17]
-        look[r] = flt[3 + r] - p[r]
-    length = np.sqrt(look[0] ** 2 + look[1] ** 2 + look[2] ** 2)
+@njit(cache=True, inline="always")
+def _aim_vectors(world: np.ndarray, frame: int, flt: np.ndarray, g: int,
+                 p: tuple[float, float, float]) -> tuple[float, float, float, float, float,
+                                                         float, float]:
+    """World aim axis (unit), unit direction from p to the aim point, and that distance.
+
+    Returned as scalars: axis (3), direction (3), distance.
+    """
+    a = (world[frame, 0, 0] * flt[g, 15] + world[frame, 0, 1] * flt[g, 16]
+         + world[frame, 0, 2] * flt[g, 17],
+         world[frame, 1, 0] * flt[g, 15] + world[frame, 1, 1] * flt[g, 16]
+         + world[frame, 1, 2] * flt[g, 17],
+         world[frame, 2, 0] * flt[g, 15] + world[frame, 2, 1] * flt[g, 16]
+         + world[frame, 2, 2] * flt[g, 17])
+    k0, k1, k2 = flt[g, 3] - p[0], flt[g, 4] - p[1], flt[g, 5] - p[2]
+    length = np.sqrt(k0 ** 2 + k1 ** 2 + k2 ** 2)
     if length > _DEGENERATE:
-        look /= length
-    return axis, look, length
+        k0, k1, k2 = k0 / length, k1 / length, k2 / length
+    return a[0], a[1], a[2], k0, k1, k2, length
 
 
 @njit(cache=True)
@@ -132,8 +168,9 @@ def goal_jacobian(
         kind, frame, other = goal_int[g, 0], goal_int[g, 1], goal_int[g, 2]
         w = goal_flt[g, 18]
         r0 = rows[g]
-        p = _world_point(world, frame, goal_flt[g, 0:3])
-        jacobian(joint_int, col_int, col_mult, col_axis, col_point, frame, p, scratch)
+        p = _world_point(world, frame, goal_flt, g, 0)
+        jacobian_at(joint_int, col_int, col_mult, col_axis, col_point, frame, p[0], p[1], p[2],
+                    scratch)
         if kind == POSITION or kind == POSE:
             for r in range(3):
                 for v in range(nv):
@@ -144,40 +181,48 @@ def goal_jacobian(
                 for v in range(nv):
                     out[off + r, v] = w * scratch[3 + r, v]
         if kind == AIM:
-            axis, look, length = _aim_vectors(world, frame, goal_flt[g], p)
-            for v in range(nv):
-                wx, wy, wz = scratch[3, v], scratch[4, v], scratch[5, v]
-                # d(axis)/dq = omega x axis
-                da0 = wy * axis[2] - wz * axis[1]
-                da1 = wz * axis[0] - wx * axis[2]
-                da2 = wx * axis[1] - wy * axis[0]
-                if length > _DEGENERATE:
-                    # d(look)/dq = -(I - look look^T) / length * dp/dq
-                    lv = look[0] * scratch[0, v] + look[1] * scratch[1, v] + look[2] * scratch[2, v]
-                    dl0 = -(scratch[0, v] - look[0] * lv) / length
-                    dl1 = -(scratch[1, v] - look[1] * lv) / length
-                    dl2 = -(scratch[2, v] - look[2] * lv) / length
-                    out[r0, v] = w * (da0 - dl0)
-                    out[r0 + 1, v] = w * (da1 - dl1)
-                    out[r0 + 2, v] = w * (da2 - dl2)
-                else:
-                    out[r0, v] = 0.0
-                    out[r0 + 1, v] = 0.0
-                    out[r0 + 2, v] = 0.0
+            _aim_rows(world, frame, goal_flt, g, p, w, scratch, out, r0)
         if kind == DISTANCE:
+            q = _other_point(world, other, goal_flt, g)
             if other < 0:
-                q = goal_flt[g, 3:6].copy()
                 scratch2[:, :] = 0.0
             else:
-                q = _world_point(world, other, goal_flt[g, 3:6])
-                jacobian(joint_int, col_int, col_mult, col_axis, col_point, other, q, scratch2)
-            d = p - q
-            dist = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+                jacobian_at(joint_int, col_int, col_mult, col_axis, col_point, other, q[0],
+                            q[1], q[2], scratch2)
+            d0, d1, d2 = p[0] - q[0], p[1] - q[1], p[2] - q[2]
+            dist = np.sqrt(d0 ** 2 + d1 ** 2 + d2 ** 2)
             if dist > _DEGENERATE:
-                d /= dist
+                d0, d1, d2 = d0 / dist, d1 / dist, d2 / dist
             else:
-                d[:] = 0.0
+                d0, d1, d2 = 0.0, 0.0, 0.0
             for v in range(nv):
-                out[r0, v] = w * (d[0] * (scratch[0, v] - scratch2[0, v])
-                                  + d[1] * (scratch[1, v] - scratch2[1, v])
-                                  + d[2] * (scratch[2, v] - scratch2[2, v]))
+                out[r0, v] = w * (d0 * (scratch[0, v] - scratch2[0, v])
+                                  + d1 * (scratch[1, v] - scratch2[1, v])
+                                  + d2 * (scratch[2, v] - scratch2[2, v]))
+
+
+@njit(cache=True)
+def _aim_rows(world: np.ndarray, frame: int, flt: np.ndarray, g: int,
+              p: tuple[float, float, float], w: float, scratch: np.ndarray, out: np.ndarray,
+              r0: int) -> None:
+    """An aim goal's three Jacobian rows from the point's Jacobian `scratch` (6, nv)."""
+    a0, a1, a2, k0, k1, k2, length = _aim_vectors(world, frame, flt, g, p)
+    for v in range(out.shape[1]):
+        wx, wy, wz = scratch[3, v], scratch[4, v], scratch[5, v]
+        # d(axis)/dq = omega x axis
+        da0 = wy * a2 - wz * a1
+        da1 = wz * a0 - wx * a2
+        da2 = wx * a1 - wy * a0
+        if length > _DEGENERATE:
+            # d(look)/dq = -(I - look look^T) / length * dp/dq
+            lv = k0 * scratch[0, v] + k1 * scratch[1, v] + k2 * scratch[2, v]
+            dl0 = -(scratch[0, v] - k0 * lv) / length
+            dl1 = -(scratch[1, v] - k1 * lv) / length
+            dl2 = -(scratch[2, v] - k2 * lv) / length
+            out[r0, v] = w * (da0 - dl0)
+            out[r0 + 1, v] = w * (da1 - dl1)
+            out[r0 + 2, v] = w * (da2 - dl2)
+        else:
+            out[r0, v] = 0.0
+            out[r0 + 1, v] = 0.0
+            out[r0 + 2, v] = 0.0

@@ -24,30 +24,29 @@ import numpy as np
 from numba import njit
 
 from ..joints import QUATERNION, ROTATION, TRANSLATION
-from .rotation import quat_from_rotvec, quat_multiply, quat_to_matrix, rotvec_from_quat
+from .rotation import (
+    quat_from_rotvec_scalars,
+    quat_multiply_scalars,
+    quat_to_matrix_scalars,
+    rotvec_from_quat_scalars,
+)
+
+# Hot-path note: in compiled code each array handed to a helper (or a view taken of one)
+# costs atomic reference-count updates, which dominate at these sizes; so the helpers below
+# take and return scalars only, and `forward_kinematics` indexes its arrays directly.
 
 
-@njit(cache=True, inline="always")
-def _rotate_right(frame: np.ndarray, axis: np.ndarray, angle: float) -> None:
-    """frame[:3, :3] <- frame[:3, :3] @ Rot(axis, angle), in place."""
-    x, y, z = axis[0], axis[1], axis[2]
+@njit(cache=True)
+def _axis_angle_entries(x: float, y: float, z: float,
+                        angle: float) -> tuple[float, float, float, float, float, float,
+                                               float, float, float]:
+    """Row-major entries of Rot((x, y, z), angle) (Rodrigues)."""
     c = np.cos(angle)
     s = np.sin(angle)
     t = 1.0 - c
-    r00 = c + x * x * t
-    r01 = x * y * t - z * s
-    r02 = x * z * t + y * s
-    r10 = y * x * t + z * s
-    r11 = c + y * y * t
-    r12 = y * z * t - x * s
-    r20 = z * x * t - y * s
-    r21 = z * y * t + x * s
-    r22 = c + z * z * t
-    for i in range(3):
-        a0, a1, a2 = frame[i, 0], frame[i, 1], frame[i, 2]
-        frame[i, 0] = a0 * r00 + a1 * r10 + a2 * r20
-        frame[i, 1] = a0 * r01 + a1 * r11 + a2 * r21
-        frame[i, 2] = a0 * r02 + a1 * r12 + a2 * r22
+    return (c + x * x * t, x * y * t - z * s, x * z * t + y * s,
+            y * x * t + z * s, c + y * y * t, y * z * t - x * s,
+            z * x * t - y * s, z * y * t + x * s, c + z * z * t)
 
 
 @njit(cache=True, inline="always")
@@ -58,6 +57,20 @@ def _multiply_right(frame: np.ndarray, m: np.ndarray) -> None:
         for k in range(4):
             frame[i, k] = a0 * m[0, k] + a1 * m[1, k] + a2 * m[2, k]
         frame[i, 3] += a3
+
+
+@njit(cache=True)
+def _custom_joint(world: np.ndarray, j: int, p: int, joint_int: np.ndarray,
+                  prim_int: np.ndarray, custom_m: np.ndarray, custom_dm: np.ndarray,
+                  col_axis: np.ndarray, col_point: np.ndarray) -> None:
+    """Apply custom primitive p to world[j] and write its columns (if derivatives given)."""
+    frame = world[j]
+    col = prim_int[p, 2]
+    before = frame.copy()
+    _multiply_right(frame, custom_m[prim_int[p, 3]])
+    if custom_dm.shape[0] > 0:
+        _custom_columns(before, frame, custom_dm[prim_int[p, 4]:], col, joint_int[j, 4] - col,
+                        col_axis, col_point)
 
 
 @njit(cache=True)
@@ -85,46 +98,54 @@ def forward_kinematics(
     """
     nj = joint_int.shape[0]
     for j in range(nj):
-        frame = world[j]
         parent = joint_int[j, 0]
         if parent < 0:
-            frame[:, :] = origin[j]
-        else:
-            frame[:, :] = world[parent]
-            _multiply_right(frame, origin[j])
+            for i in range(4):
+                for k in range(4):
+                    world[j, i, k] = origin[j, i, k]
+        else:  # world[j] = world[parent] @ origin[j]
+            for i in range(3):
+                a0, a1, a2 = world[parent, i, 0], world[parent, i, 1], world[parent, i, 2]
+                for k in range(4):
+                    world[j, i, k] = (a0 * origin[j, 0, k] + a1 * origin[j, 1, k]
+                                      + a2 * origin[j, 2, k])
+                world[j, i, 3] += world[parent, i, 3]
+            for k in range(4):
+                world[j, 3, k] = world[parent, 3, k]
         for p in range(joint_int[j, 1], joint_int[j, 2]):
             kind = prim_int[p, 0]
             qi = prim_int[p, 1]
             col = prim_int[p, 2]
-            axis = prim_flt[p, 0:3]
             if kind == ROTATION or kind == TRANSLATION:
+                x, y, z = prim_flt[p, 0], prim_flt[p, 1], prim_flt[p, 2]
                 value = prim_flt[p, 3] * q[qi] + prim_flt[p, 4]
                 for r in range(3):
-                    col_axis[col, r] = (frame[r, 0] * axis[0] + frame[r, 1] * axis[1]
-                                        + frame[r, 2] * axis[2])
-                    col_point[col, r] = frame[r, 3]
+                    col_axis[col, r] = (world[j, r, 0] * x + world[j, r, 1] * y
+                                        + world[j, r, 2] * z)
+                    col_point[col, r] = world[j, r, 3]
                 if kind == ROTATION:
-                    _rotate_right(frame, axis, value)
+                    rot = _axis_angle_entries(x, y, z, value)
                 else:
+                    rot = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
                     for r in range(3):
-                        frame[r, 3] += col_axis[col, r] * value
+                        world[j, r, 3] += col_axis[col, r] * value
             elif kind == QUATERNION:
-                rot = quat_to_matrix(q[qi:qi + 4])
+                rot = quat_to_matrix_scalars(q[qi], q[qi + 1], q[qi + 2], q[qi + 3])
+            else:
+                _custom_joint(world, j, p, joint_int, prim_int, custom_m, custom_dm, col_axis,
+                              col_point)
+                continue
+            if kind != TRANSLATION:  # world[j, :3, :3] <- world[j, :3, :3] @ rot
                 for i in range(3):
-                    a0, a1, a2 = frame[i, 0], frame[i, 1], frame[i, 2]
-                    for k in range(3):
-                        frame[i, k] = a0 * rot[0, k] + a1 * rot[1, k] + a2 * rot[2, k]
+                    a0, a1, a2 = world[j, i, 0], world[j, i, 1], world[j, i, 2]
+                    world[j, i, 0] = a0 * rot[0] + a1 * rot[3] + a2 * rot[6]
+                    world[j, i, 1] = a0 * rot[1] + a1 * rot[4] + a2 * rot[7]
+                    world[j, i, 2] = a0 * rot[2] + a1 * rot[5] + a2 * rot[8]
+            if kind == QUATERNION:
                 for k in range(3):
                     for r in range(3):
-                        col_axis[col + k, r] = frame[r, k]
-                        col_point[col + k, r] = frame[r, 3]
-            else:
-                ci = prim_int[p, 3]
-                before = frame.copy()
-                _multiply_right(frame, custom_m[ci])
-                if custom_dm.shape[0] > 0:
-                    _custom_columns(before, frame, custom_dm[prim_int[p, 4]:], col,
-                                    joint_int[j, 4] - col, col_axis, col_point)
+                        col_axis[col + k, r] = world[j, r, k]
+                        col_point[col + k, r] = world[j, r, 3]
 
 
 @njit(cache=True)
@@ -182,6 +203,24 @@ def jacobian(
     Rows 0-2 are linear velocity, rows 3-5 angular velocity, both in the world frame. Only
     columns of `frame` and its ancestors are non-zero.
     """
+    jacobian_at(joint_int, col_int, col_mult, col_axis, col_point, frame, point[0], point[1],
+                point[2], out)
+
+
+@njit(cache=True)
+def jacobian_at(
+    joint_int: np.ndarray,
+    col_int: np.ndarray,
+    col_mult: np.ndarray,
+    col_axis: np.ndarray,
+    col_point: np.ndarray,
+    frame: int,
+    px: float,
+    py: float,
+    pz: float,
+    out: np.ndarray,
+) -> None:
+    """`jacobian` of the world point (px, py, pz), given as scalars (no array needed)."""
     out[:, :] = 0.0
     j = frame
     while j >= 0:
@@ -196,14 +235,14 @@ def jacobian(
                 out[2, v] += m * a2
                 continue
             if kind == ROTATION:
-                d0 = point[0] - col_point[c, 0]
-                d1 = point[1] - col_point[c, 1]
-                d2 = point[2] - col_point[c, 2]
+                d0 = px - col_point[c, 0]
+                d1 = py - col_point[c, 1]
+                d2 = pz - col_point[c, 2]
                 l0, l1, l2 = a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0
             else:
-                l0 = col_point[c, 0] + a1 * point[2] - a2 * point[1]
-                l1 = col_point[c, 1] + a2 * point[0] - a0 * point[2]
-                l2 = col_point[c, 2] + a0 * point[1] - a1 * point[0]
+                l0 = col_point[c, 0] + a1 * pz - a2 * py
+                l1 = col_point[c, 1] + a2 * px - a0 * pz
+                l2 = col_point[c, 2] + a0 * py - a1 * px
             out[0, v] += m * l0
             out[1, v] += m * l1
             out[2, v] += m * l2
@@ -224,16 +263,18 @@ def integrate(
     out: np.ndarray,
 ) -> None:
     """Out = q "+" dv: scalars add, quaternions compose with exp of a body-frame rotation."""
-    out[:] = q
+    for i in range(q.shape[0]):
+        out[i] = q[i]
     for i in range(scalar_q.shape[0]):
         out[scalar_q[i]] += dv[scalar_v[i]]
     for i in range(quat_q.shape[0]):
         qi = quat_q[i]
         vi = quat_v[i]
-        step = quat_from_rotvec(dv[vi:vi + 3])
-        new = quat_multiply(q[qi:qi + 4], step)
+        s0, s1, s2, s3 = quat_from_rotvec_scalars(dv[vi], dv[vi + 1], dv[vi + 2])
+        new = quat_multiply_scalars(q[qi], q[qi + 1], q[qi + 2], q[qi + 3], s0, s1, s2, s3)
         norm = np.sqrt(new[0] ** 2 + new[1] ** 2 + new[2] ** 2 + new[3] ** 2)
-        out[qi:qi + 4] = new / norm
+        for k in range(4):
+            out[qi + k] = new[k] / norm
 
 
 @njit(cache=True)
@@ -249,12 +290,11 @@ def difference(
     """Out = q1 "-" q0: integrate(q0, out) equals q1 (quaternions up to sign)."""
     for i in range(scalar_q.shape[0]):
         out[scalar_v[i]] = q1[scalar_q[i]] - q0[scalar_q[i]]
-    conj = np.empty(4)
     for i in range(quat_q.shape[0]):
         qi = quat_q[i]
         vi = quat_v[i]
-        a = q0[qi:qi + 4]
-        norm = np.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2 + a[3] ** 2)
-        conj[0] = a[0] / norm
-        conj[1:] = -a[1:] / norm
-        out[vi:vi + 3] = rotvec_from_quat(quat_multiply(conj, q1[qi:qi + 4]))
+        a0, a1, a2, a3 = q0[qi], q0[qi + 1], q0[qi + 2], q0[qi + 3]
+        norm = np.sqrt(a0 ** 2 + a1 ** 2 + a2 ** 2 + a3 ** 2)
+        turn = quat_multiply_scalars(a0 / norm, -a1 / norm, -a2 / norm, -a3 / norm, q1[qi],
+                                     q1[qi + 1], q1[qi + 2], q1[qi + 3])
+        out[vi], out[vi + 1], out[vi + 2] = rotvec_from_quat_scalars(*turn)

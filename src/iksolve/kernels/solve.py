@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from .clock import monotonic_seconds
-from .goals import DISTANCE, POSE, POSITION, evaluate_goals, goal_jacobian, goal_rows
+from .goals import DISTANCE, POSE, POSITION, evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
 from .steps import (
     CG,
@@ -28,14 +28,14 @@ from .steps import (
     PINV,
     SDLS,
     TRANSPOSE,
-    cg_step,
-    damped_step,
+    cg_step_into,
+    damped_step_into,
     dot,
     inverse_step,
     null_space_pull,
     sdls_step,
     svd_solve,
-    transpose_step,
+    transpose_step_into,
 )
 
 CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
@@ -44,6 +44,13 @@ CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
 I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG = range(6)
 _LM_MAX_DAMPING = 1e10
 _AT_LIMIT = 1e-12
+
+# Copies of the per-iteration kernels that Numba inlines into `solve`: a call of a compiled
+# function pays atomic reference-count updates per array argument (about 15 ns each here),
+# which at these sizes costs as much as the arithmetic.
+_fk = njit(cache=True, inline="always")(forward_kinematics.py_func)
+_evaluate = njit(cache=True, inline="always")(evaluate_goals.py_func)
+_goal_jacobian = njit(cache=True, inline="always")(goal_jacobian.py_func)
 
 
 @njit(cache=True)
@@ -70,19 +77,39 @@ def _max_errors(errors: np.ndarray) -> tuple[float, float]:
 
 
 @njit(cache=True)
-def _row_blocks(goal_int: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """Row starts of 3-row effector blocks (1 row for distances), for SDLS."""
-    starts = [0]
+def _goal_rows_into(goal_int: np.ndarray, out: np.ndarray) -> None:
+    """`goals.goal_rows` into out (ng + 1,): first row of each goal, the row count last."""
+    out[0] = 0
+    for g in range(goal_int.shape[0]):
+        kind = goal_int[g, 0]
+        out[g + 1] = out[g] + (6 if kind == POSE else (1 if kind == DISTANCE else 3))
+
+
+@njit(cache=True)
+def _block_count(goal_int: np.ndarray) -> int:
+    """Number of SDLS effector blocks: two per pose goal, one per other goal."""
+    count = 0
+    for g in range(goal_int.shape[0]):
+        count += 2 if goal_int[g, 0] == POSE else 1
+    return count
+
+
+@njit(cache=True)
+def _row_blocks_into(goal_int: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
+    """Row starts (nb + 1,) of 3-row effector blocks (1 row for distances), for SDLS."""
+    out[0] = 0
+    b = 1
     for g in range(goal_int.shape[0]):
         kind = goal_int[g, 0]
         if kind == DISTANCE:
-            starts.append(rows[g] + 1)
+            out[b] = rows[g] + 1
         elif kind == POSE:
-            starts.append(rows[g] + 3)
-            starts.append(rows[g] + 6)
+            out[b] = rows[g] + 3
+            b += 1
+            out[b] = rows[g] + 6
         else:
-            starts.append(rows[g] + 3)
-    return np.array(starts, dtype=np.int64)
+            out[b] = rows[g] + 3
+        b += 1
 
 
 @njit(cache=True)
@@ -95,16 +122,17 @@ def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
             q[i] = upper[i]
     for qi in quat_q:
         norm = np.sqrt(q[qi] ** 2 + q[qi + 1] ** 2 + q[qi + 2] ** 2 + q[qi + 3] ** 2)
-        q[qi:qi + 4] /= norm
+        for k in range(4):
+            q[qi + k] /= norm
 
 
 @njit(cache=True)
 def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
-                      rows: np.ndarray, clamp: float) -> np.ndarray:
-    """Residual with each goal's position part shortened to at most `clamp` (Buss's clamping)."""
-    out = e.copy()
+                      rows: np.ndarray, clamp: float, out: np.ndarray) -> None:
+    """Out (m,) <- e with each goal's position part shortened to at most `clamp` (Buss)."""
+    out[:] = e
     if not np.isfinite(clamp):
-        return out
+        return
     for g in range(goal_int.shape[0]):
         kind = goal_int[g, 0]
         if kind == POSITION or kind == POSE:
@@ -114,7 +142,6 @@ def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
             if norm > limit:
                 for r in range(3):
                     out[r0 + r] *= limit / norm
-    return out
 
 
 @njit(cache=True)
@@ -132,19 +159,46 @@ def _keep_frozen(q: np.ndarray, q0: np.ndarray, scale: np.ndarray, scalar_q: np.
 
 @njit(cache=True)
 def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
-          fparams: np.ndarray, iparams: np.ndarray, blocks: np.ndarray) -> tuple[np.ndarray, bool]:
-    """One method's step for the scaled Jacobian; the flag says J was singular (inverse)."""
+          fparams: np.ndarray, iparams: np.ndarray, blocks: np.ndarray, gram: np.ndarray,
+          small: np.ndarray, work: np.ndarray, out: np.ndarray) -> bool:
+    """One method's step for the scaled Jacobian into out (nv,); True: J was singular.
+
+    gram (k, k), small (k,) with k = min(m, nv) and work (2 m + 2 nv,) are scratch; the
+    SVD-based methods (inverse, pinv, sdls) allocate inside LAPACK anyway.
+    """
     if method == INVERSE:
-        return inverse_step(jac, e)
+        step, flag = inverse_step(jac, e)
+        out[:] = step
+        return flag
     if method == PINV:
-        return svd_solve(jac, e, fparams[F_PINV_CUT]), False
-    if method == TRANSPOSE:
-        return transpose_step(jac, e), False
-    if method == SDLS:
-        return sdls_step(jac, e, blocks, fparams[F_GAMMA]), False
-    if method == CG:
-        return cg_step(jac, e, iparams[I_CG]), False
-    return damped_step(jac, e, damping_sq), False
+        out[:] = svd_solve(jac, e, fparams[F_PINV_CUT])
+    elif method == TRANSPOSE:
+        transpose_step_into(jac, e, work[:jac.shape[0]], out)
+    elif method == SDLS:
+        out[:] = sdls_step(jac, e, blocks, fparams[F_GAMMA])
+    elif method == CG:
+        cg_step_into(jac, e, iparams[I_CG], work, out)
+    else:
+        damped_step_into(jac, e, damping_sq, gram, small, work, out)
+    return False
+
+
+@njit(cache=True)
+def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  # type: ignore[type-arg]
+    """A view of pool[at:] with `shape`, and the offset just after it."""
+    size = 1
+    for extent in shape:
+        size *= extent
+    return pool[at:at + size].reshape(shape), at + size
+
+
+@njit(cache=True)
+def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
+    """Floats `solve` carves its buffers from; must match the `_take` calls there."""
+    state = nj * 16 + 2 * nc * 3 + m + ng * 2  # world, col_axis, col_point, e, errors
+    k = min(m, nv)
+    return (2 * state + 2 * m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
+            + 2 * m + 2 * nv)
 
 
 @njit(cache=True)
@@ -185,36 +239,52 @@ def solve(
     """
     t_start = monotonic_seconds()
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
+    ng = goal_int.shape[0]
     method = iparams[I_METHOD]
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
-    rows = goal_rows(goal_int)
+    # integer buffers in one allocation: goal rows, SDLS blocks, DOF -> coordinate map
+    nb = _block_count(goal_int)
+    ints = np.empty(ng + nb + 2 + nv, dtype=np.int64)
+    rows = ints[:ng + 1]
+    _goal_rows_into(goal_int, rows)
     m = rows[-1]
-    ng = goal_int.shape[0]
-    blocks = _row_blocks(goal_int, rows)
-    no_custom = np.empty((0, 4, 4))
-    # current state and trial state
-    world = np.empty((nj, 4, 4))
-    col_axis = np.empty((nc, 3))
-    col_point = np.empty((nc, 3))
-    e = np.empty(m)
-    errors = np.empty((ng, 2))
-    t_world = np.empty((nj, 4, 4))
-    t_axis = np.empty((nc, 3))
-    t_point = np.empty((nc, 3))
-    t_e = np.empty(m)
-    t_errors = np.empty((ng, 2))
-    jac = np.empty((m, nv))
-    scratch = np.empty((6, nv))
-    scratch2 = np.empty((6, nv))
-    dq = np.empty(nv)
-    q = np.empty(nq)
-    q_new = np.empty(nq)
-    to_rest = np.empty(nv)
-    locked = np.zeros(nv, dtype=np.bool_)
-    v_to_q = np.full(nv, -1, dtype=np.int64)
+    blocks = ints[ng + 1:ng + nb + 2]
+    _row_blocks_into(goal_int, rows, blocks)
+    v_to_q = ints[ng + nb + 2:]
+    v_to_q[:] = -1
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
-    np.random.seed(iparams[I_SEED])
+    locked = np.zeros(nv, dtype=np.bool_)
+    no_custom = np.empty((0, 4, 4))
+    # every float buffer is a view of one pool (one allocation per call, none per iteration)
+    pool = np.empty(_pool_size(nq, nv, nj, nc, m, ng))
+    # current state and trial state; an accepted trial swaps the two sets (no copies)
+    world, at = _take(pool, 0, (nj, 4, 4))
+    col_axis, at = _take(pool, at, (nc, 3))
+    col_point, at = _take(pool, at, (nc, 3))
+    e, at = _take(pool, at, (m,))
+    errors, at = _take(pool, at, (ng, 2))
+    t_world, at = _take(pool, at, (nj, 4, 4))
+    t_axis, at = _take(pool, at, (nc, 3))
+    t_point, at = _take(pool, at, (nc, 3))
+    t_e, at = _take(pool, at, (m,))
+    t_errors, at = _take(pool, at, (ng, 2))
+    q, at = _take(pool, at, (nq,))
+    q_new, at = _take(pool, at, (nq,))
+    # per-iteration work
+    jac, at = _take(pool, at, (m, nv))
+    jac_s, at = _take(pool, at, (m, nv))  # jac with scaled / locked columns
+    scratch, at = _take(pool, at, (6, nv))
+    scratch2, at = _take(pool, at, (6, nv))
+    e_step, at = _take(pool, at, (m,))  # the (clamped) residual a step aims at
+    dq, at = _take(pool, at, (nv,))
+    step_s, at = _take(pool, at, (nv,))  # step in scaled coordinates
+    to_rest, at = _take(pool, at, (nv,))
+    z, at = _take(pool, at, (nv,))  # null-space pull toward rest
+    k = min(m, nv)
+    gram, at = _take(pool, at, (k, k))
+    small, at = _take(pool, at, (k,))
+    work, at = _take(pool, at, (2 * m + 2 * nv,))
 
     best_cost = np.inf
     best_status = MAX_ITERATIONS
@@ -229,16 +299,19 @@ def solve(
         if attempt == 0:
             q[:] = q0
         else:
+            if attempt == 1:
+                # seeded only when needed: seeding costs microseconds
+                np.random.seed(iparams[I_SEED])
             for i in range(nq):
                 q[i] = np.random.uniform(sample_lo[i], sample_hi[i])
             for qi in quat_q:
-                for k in range(4):
-                    q[qi + k] = np.random.normal()
+                for c in range(4):
+                    q[qi + c] = np.random.normal()
             _keep_frozen(q, q0, scale, scalar_q, scalar_v, quat_q, quat_v)
         _clamp_to_limits(q, lower, upper, quat_q)
-        forward_kinematics(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
+        _fk(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
                            world, col_axis, col_point)
-        evaluate_goals(world, goal_int, goal_flt, rows, e, errors)
+        _evaluate(world, goal_int, goal_flt, rows, e, errors)
         cost = 0.5 * dot(e, e)
         damping_sq = fparams[F_DAMPING] ** 2
         status = MAX_ITERATIONS
@@ -255,30 +328,31 @@ def solve(
                 status = TIME_LIMIT
                 out_of_time = True
                 break
-            goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
+            _goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
                           goal_flt, rows, jac, scratch, scratch2)
             if fparams[F_REST] > 0.0:
                 difference(rest, q, scalar_q, scalar_v, quat_q, quat_v, to_rest)
-            e_step = _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP])
+            _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP], e_step)
             locked[:] = False
             for _pass in range(3):
-                jac_s = jac.copy()
                 for v in range(nv):
                     f = 0.0 if locked[v] else scale[v]
                     for r in range(m):
-                        jac_s[r, v] *= f
+                        jac_s[r, v] = jac[r, v] * f
                 # dls: damping fades with the error (Sugihara's E + w), so it stays robust far
                 # from the goal and converges quadratically near it; lm adapts its own.
                 lam_sq = damping_sq if method == LM else min(damping_sq,
                                                              cost + 1e-6 * damping_sq)
-                step_s, flag = _step(method, jac_s, e_step, lam_sq, fparams, iparams, blocks)
+                flag = _step(method, jac_s, e_step, lam_sq, fparams, iparams, blocks, gram,
+                             small, work, step_s)
                 singular = singular or flag
                 if fparams[F_REST] > 0.0:
-                    z = np.zeros(nv)
                     for v in range(nv):
-                        if scale[v] > 0.0 and not locked[v]:
-                            z[v] = fparams[F_REST] * to_rest[v] / scale[v]
-                    step_s += null_space_pull(jac_s, z)
+                        z[v] = (fparams[F_REST] * to_rest[v] / scale[v]
+                                if scale[v] > 0.0 and not locked[v] else 0.0)
+                    pull = null_space_pull(jac_s, z)
+                    for v in range(nv):
+                        step_s[v] += pull[v]
                 newly = False
                 for v in range(nv):
                     dq[v] = 0.0 if locked[v] else step_s[v] * scale[v]
@@ -290,20 +364,24 @@ def solve(
                         newly = True
                 if not newly:
                     break
+            if not np.isfinite(dq).all():  # a numerically failed step is never taken
+                status = LOCAL_MINIMUM
+                break
             beta = 1.0
             for v in range(nv):
                 if abs(dq[v]) * beta > step_limit[v]:
                     beta = step_limit[v] / abs(dq[v])
-            dq *= beta
+            for v in range(nv):
+                dq[v] *= beta
             integrate(q, dq, scalar_q, scalar_v, quat_q, quat_v, q_new)
             _clamp_to_limits(q_new, lower, upper, quat_q)
-            forward_kinematics(q_new, joint_int, origin, prim_int, prim_flt, no_custom,
+            _fk(q_new, joint_int, origin, prim_int, prim_flt, no_custom,
                                no_custom, t_world, t_axis, t_point)
-            evaluate_goals(t_world, goal_int, goal_flt, rows, t_e, t_errors)
+            _evaluate(t_world, goal_int, goal_flt, rows, t_e, t_errors)
             t_cost = 0.5 * dot(t_e, t_e)
             total += 1
-            accept = True
-            if method == LM:
+            accept = bool(np.isfinite(t_cost))
+            if method == LM and accept:
                 if t_cost < cost:
                     damping_sq = max(damping_sq / 3.0, 1e-12)
                 else:
@@ -311,12 +389,13 @@ def solve(
                     accept = False
             if accept:
                 progress = cost - t_cost
-                q[:] = q_new
-                world[:] = t_world
-                col_axis[:] = t_axis
-                col_point[:] = t_point
-                e[:] = t_e
-                errors[:] = t_errors
+                # the trial becomes the current state: swap buffers instead of copying
+                q, q_new = q_new, q
+                world, t_world = t_world, world
+                col_axis, t_axis = t_axis, col_axis
+                col_point, t_point = t_point, col_point
+                e, t_e = t_e, e
+                errors, t_errors = t_errors, errors
                 stall = stall + 1 if progress <= fparams[F_PROGRESS] * cost else 0
                 cost = t_cost
             else:
@@ -346,4 +425,3 @@ def solve(
     info[2] = attempts
     info[3] = hist_len
     info[4] = 1 if singular else 0
-

@@ -26,26 +26,39 @@ def dot(a: np.ndarray, b: np.ndarray) -> float:
 @njit(cache=True)
 def matvec(jac: np.ndarray, x: np.ndarray) -> np.ndarray:
     """J x (m,) for J (m, n), without BLAS."""
+    out = np.empty(jac.shape[0])
+    matvec_into(jac, x, out)
+    return out
+
+
+@njit(cache=True)
+def matvec_into(jac: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """Out (m,) <- J x, without BLAS."""
     m, n = jac.shape
-    out = np.zeros(m)
     for i in range(m):
         acc = 0.0
         for j in range(n):
             acc += jac[i, j] * x[j]
         out[i] = acc
-    return out
 
 
 @njit(cache=True)
 def rmatvec(jac: np.ndarray, y: np.ndarray) -> np.ndarray:
     """J^T y (n,) for J (m, n), without BLAS."""
+    out = np.empty(jac.shape[1])
+    rmatvec_into(jac, y, out)
+    return out
+
+
+@njit(cache=True)
+def rmatvec_into(jac: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
+    """Out (n,) <- J^T y, without BLAS."""
     m, n = jac.shape
-    out = np.zeros(n)
+    out[:] = 0.0
     for i in range(m):
         yi = y[i]
         for j in range(n):
             out[j] += jac[i, j] * yi
-    return out
 
 
 @njit(cache=True)
@@ -73,30 +86,53 @@ def inverse_step(jac: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, bool]:
 @njit(cache=True)
 def transpose_step(jac: np.ndarray, e: np.ndarray) -> np.ndarray:
     """Alpha J^T e with the optimal alpha = <e, J J^T e> / |J J^T e|^2."""
-    grad = rmatvec(jac, e)
-    jg = matvec(jac, grad)
-    denom = dot(jg, jg)
-    if denom <= 1e-300:
-        return np.zeros(jac.shape[1])
-    return dot(e, jg) / denom * grad
+    out = np.empty(jac.shape[1])
+    transpose_step_into(jac, e, np.empty(jac.shape[0]), out)
+    return out
 
 
 @njit(cache=True)
-def cholesky_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve a x = b for a symmetric positive definite a (k, k); a is overwritten."""
+def transpose_step_into(jac: np.ndarray, e: np.ndarray, jg: np.ndarray,
+                        out: np.ndarray) -> None:
+    """`transpose_step` into out (n,); jg (m,) is a work buffer."""
+    rmatvec_into(jac, e, out)  # the gradient J^T e, scaled in place below
+    matvec_into(jac, out, jg)
+    denom = dot(jg, jg)
+    if denom <= 1e-300:
+        out[:] = 0.0
+        return
+    alpha = dot(e, jg) / denom
+    for j in range(out.shape[0]):
+        out[j] = alpha * out[j]
+
+
+@njit(cache=True)
+def cholesky_solve_into(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
+    """Solve a x = b for a symmetric positive definite a (k, k), writing x (k,) in place.
+
+    a is overwritten by its Cholesky factor. Returns False (x unusable) when a pivot falls
+    below 1e-13 of the largest diagonal entry: a is singular to working precision.
+    """
     k = a.shape[0]
+    scale = 0.0
+    for j in range(k):
+        scale = max(scale, abs(a[j, j]))
+    floor = 1e-13 * scale
     for j in range(k):
         d = a[j, j]
         for p in range(j):
             d -= a[j, p] * a[j, p]
-        d = np.sqrt(max(d, 1e-300))
+        if not d > floor:  # also catches NaN
+            return False
+        d = np.sqrt(d)
         a[j, j] = d
         for i in range(j + 1, k):
             v = a[i, j]
             for p in range(j):
                 v -= a[i, p] * a[j, p]
             a[i, j] = v / d
-    x = b.copy()
+    for i in range(k):
+        x[i] = b[i]
     for i in range(k):  # forward: L y = b
         v = x[i]
         for p in range(i):
@@ -107,7 +143,7 @@ def cholesky_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         for p in range(i + 1, k):
             v -= a[p, i] * x[p]
         x[i] = v / a[i, i]
-    return x
+    return True
 
 
 @njit(cache=True)
@@ -118,11 +154,25 @@ def damped_step(jac: np.ndarray, e: np.ndarray, damping_sq: float) -> np.ndarray
     (J^T J + damping_sq I)^-1 J^T e in (n, n).
     """
     m, n = jac.shape
+    k = min(m, n)
+    out = np.empty(n)
+    damped_step_into(jac, e, damping_sq, np.empty((k, k)), np.empty(k), np.empty(m + n), out)
+    return out
+
+
+@njit(cache=True)
+def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.ndarray,
+                     y: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
+    """`damped_step` into out (n,), with work buffers a (k, k), y (k,), work (m + n,).
+
+    k = min(m, n); nothing is allocated unless damping_sq <= 0 or the damped matrix is
+    singular to working precision (then the SVD pseudo-inverse step).
+    """
+    m, n = jac.shape
     if damping_sq <= 0.0:
-        return svd_solve(jac, e, _SINGULAR)
-    out = np.zeros(n)
+        out[:] = svd_solve(jac, e, _SINGULAR)
+        return
     if m <= n:
-        a = np.empty((m, m))
         for i in range(m):
             for k in range(i + 1):
                 acc = 0.0
@@ -131,43 +181,65 @@ def damped_step(jac: np.ndarray, e: np.ndarray, damping_sq: float) -> np.ndarray
                 a[i, k] = acc
                 a[k, i] = acc
             a[i, i] += damping_sq
-        y = cholesky_solve(a, e)
+        if not cholesky_solve_into(a, e, y):
+            out[:] = svd_solve(jac, e, _SINGULAR)
+            return
         for v in range(n):
             acc = 0.0
             for i in range(m):
                 acc += jac[i, v] * y[i]
             out[v] = acc
-        return out
-    a = jac.T @ jac
+        return
+    np.dot(jac.T, jac, a)
     for v in range(n):
         a[v, v] += damping_sq
-    return cholesky_solve(a, rmatvec(jac, e))
+    rhs = work[:n]
+    rmatvec_into(jac, e, rhs)
+    if not cholesky_solve_into(a, rhs, out):
+        out[:] = svd_solve(jac, e, _SINGULAR)
 
 
 @njit(cache=True)
 def cg_step(jac: np.ndarray, e: np.ndarray, iterations: int) -> np.ndarray:
     """CGLS: conjugate gradient on the normal equations J^T J x = J^T e, `iterations` steps."""
-    n = jac.shape[1]
-    x = np.zeros(n)
-    r = e.copy()
-    s = rmatvec(jac, r)
-    p = s.copy()
+    m, n = jac.shape
+    out = np.empty(n)
+    cg_step_into(jac, e, iterations, np.empty(2 * m + 2 * n), out)
+    return out
+
+
+@njit(cache=True)
+def cg_step_into(jac: np.ndarray, e: np.ndarray, iterations: int, work: np.ndarray,
+                 x: np.ndarray) -> None:
+    """`cg_step` into x (n,); work (2 m + 2 n,) holds the residual r, J p, J^T r and p."""
+    m, n = jac.shape
+    r = work[:m]
+    qv = work[m:2 * m]
+    s = work[2 * m:2 * m + n]
+    p = work[2 * m + n:2 * m + 2 * n]
+    x[:] = 0.0
+    r[:] = e
+    rmatvec_into(jac, r, s)
+    p[:] = s
     gamma = dot(s, s)
     for _ in range(iterations):
         if gamma <= 1e-300:
             break
-        qv = matvec(jac, p)
+        matvec_into(jac, p, qv)
         denom = dot(qv, qv)
         if denom <= 1e-300:
             break
         alpha = gamma / denom
-        x += alpha * p
-        r -= alpha * qv
-        s = rmatvec(jac, r)
+        for j in range(n):
+            x[j] += alpha * p[j]
+        for i in range(m):
+            r[i] -= alpha * qv[i]
+        rmatvec_into(jac, r, s)
         new_gamma = dot(s, s)
-        p = s + (new_gamma / gamma) * p
+        beta = new_gamma / gamma
+        for j in range(n):
+            p[j] = s[j] + beta * p[j]
         gamma = new_gamma
-    return x
 
 
 @njit(cache=True)

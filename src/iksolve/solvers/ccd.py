@@ -123,7 +123,7 @@ class Attempt:
 
 
 def iterate(state: State, options: Options, deadline: float,
-            step: Callable[[State], State]) -> Attempt:
+            step: Callable[[State, float], State]) -> Attempt:
     """Apply `step` until tolerance, no progress, `max_iterations` or the deadline.
 
     A step that lowers the best cost by at most ``min_progress`` (relative) counts as a stall;
@@ -134,7 +134,8 @@ def iterate(state: State, options: Options, deadline: float,
         state: the start.
         options: tolerances, `max_iterations`, `min_progress`, `stall_iterations`.
         deadline: `time.perf_counter` value after which no step starts.
-        step: one iteration of a method.
+        step: one iteration of a method, ``step(state, deadline)``; it stops its inner
+            updates once the deadline passes, so time limits hold to about one update.
     """
     best = state
     history = [state.history_row()]
@@ -145,7 +146,7 @@ def iterate(state: State, options: Options, deadline: float,
         if time.perf_counter() > deadline:
             status = "time_limit"
             break
-        state = step(state)
+        state = step(state, deadline)
         iterations += 1
         history.append(state.history_row())
         progress = best.cost - state.cost
@@ -454,9 +455,11 @@ class _Sweep:
                            for unit in reversed(joint_units(model, node, scale))
                            if pos.size or (rot.size and unit.kind != TRANSLATION)]
 
-    def __call__(self, state: State) -> State:
+    def __call__(self, state: State, deadline: float = np.inf) -> State:
         """Update every unit once, deepest first; updates that raise the cost are undone."""
         for step in self.steps:
+            if time.perf_counter() > deadline:
+                break
             trial = evaluate(self.model, self._update(state, step), self.goal_int,
                              self.goal_flt)
             if trial.cost <= state.cost:

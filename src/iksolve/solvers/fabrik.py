@@ -28,6 +28,8 @@ the goals it moves (the weighted mean error along its axis). Position goals only
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ..goals import POSITION
@@ -130,10 +132,15 @@ class _Points:
                 p[k] = _toward(p[parent[k]], p[k], length[k])
         return p
 
-    def __call__(self, state: State) -> State:
-        """One FABRIK iteration: points, then joint values parent-first (module docstring)."""
+    def __call__(self, state: State, deadline: float = np.inf) -> State:
+        """One FABRIK iteration: points, then joint values parent-first (module docstring).
+
+        Past `deadline` the remaining joints keep their values (the time limit holds).
+        """
         p = self.solve_points(self.positions(state))
         for k in range(len(self.joints)):
+            if time.perf_counter() > deadline:
+                return state
             below = self.below[k]
             if below.size:
                 w = np.where(self.parent[below] == k, 1.0, _DEEPER_WEIGHT)
