@@ -48,3 +48,30 @@ def test_builtin_figures_load(figure):
 
     model = builtin_model(figure)
     assert model.within_limits(model.rest_pose())
+
+
+def test_stale_numba_caches_are_dropped_when_a_kernel_source_changes(tmp_path):
+    from iksolve.kernels import drop_stale_cache
+
+    kernels = tmp_path / "pkg" / "kernels"
+    (kernels / "__pycache__").mkdir(parents=True)
+    (tmp_path / "pkg" / "__pycache__").mkdir()
+    (tmp_path / "pkg" / "geometry.py").write_text("# geometry")
+    (kernels / "goals.py").write_text("# v1")
+    drop_stale_cache(kernels)
+    cached = [kernels / "__pycache__" / "solve.solve-1.nbi",
+              tmp_path / "pkg" / "__pycache__" / "geometry.f-1.nbc"]
+    for path in cached:
+        path.write_text("compiled")
+    drop_stale_cache(kernels)  # nothing changed: the caches stay
+    assert all(path.exists() for path in cached)
+    (kernels / "goals.py").write_text("# v2")  # a helper changed: every cache goes
+    drop_stale_cache(kernels)
+    assert not any(path.exists() for path in cached)
+
+
+def test_import_does_not_compile():
+    code = ("import iksolve; from iksolve.kernels import kinematics as k, solve as s;"
+            "assert not k.forward_kinematics.signatures and not s.solve.signatures")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
