@@ -175,3 +175,15 @@ def test_lbfgsb_on_every_joint_type_including_custom(model, seed):
     result = ik.solve(model, [ik.Position(frame, target)], method="lbfgsb", max_iterations=30,
                       restarts=0)
     _check(model, result)
+
+
+def test_a_figure_with_nothing_to_move_answers_with_its_start():
+    builder = ik.ModelBuilder()
+    builder.add("base")
+    builder.add("tip", parent="base", offset=(1, 0, 0))
+    model = builder.build()
+    for method in (*COMPILED, "ccd", "fabrik", "lbfgsb"):
+        reached = ik.solve(model, [ik.Position("tip", (1, 0, 0))], method=method)
+        missed = ik.solve(model, [ik.Position("tip", (2, 0, 0))], method=method)
+        assert reached.success and reached.iterations == 0
+        assert not missed.success and missed.status == "local_minimum"

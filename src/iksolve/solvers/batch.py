@@ -116,6 +116,8 @@ def solve_batch(
         raise InputError(f"solve_batch method must be one of {tuple(METHODS)}, got {method!r}")
     if model.has_custom:
         raise InputError("solve_batch: models with custom joints are not compiled")
+    if model.dof_count == 0:
+        raise InputError(f"solve_batch: model {model.name!r} has no DOFs to solve for")
     opts = Options.from_kwargs(options)
     arr, poses = _targets(targets)
     first = Pose(effector, arr[0], point=point) if poses else Position(effector, arr[0],

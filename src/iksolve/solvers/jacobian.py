@@ -77,29 +77,39 @@ def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     if method == "inverse" and row_count(goal_int) != active:
         raise InputError(f"method 'inverse' needs a square system: {row_count(goal_int)} goal "
                          f"rows vs {active} free DOFs; use 'pinv' or 'dls'")
+    q_out = q0.copy()
+    info = np.zeros(5, dtype=np.int64)
+    history = np.zeros(((options.max_iterations + 1) * (options.restarts + 1), 3))
+    start = time.perf_counter()
+    if active == 0:  # nothing can move: the start is the answer
+        info[0] = 1  # local_minimum unless the goals already hold (see below)
+        return _result(model, goal_int, goal_flt, q_out, method, options, history[:0], info,
+                       time.perf_counter() - start)
     fparams, iparams = _parameters(model, options, method)
     lo, hi = model._sample_range
     step_limits = _step_limits(model, options)
-    q_out = q0.copy()
-    history = np.zeros(((options.max_iterations + 1) * (options.restarts + 1), 3))
-    info = np.zeros(5, dtype=np.int64)
-    start = time.perf_counter()
     ks.solve(q0, model._joint_int, model._origin, model._prim_int, model._prim_flt,
              model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
              model._quat_v, model.lower, model.upper, lo, hi, model._rest, scale,
              step_limits, goal_int, goal_flt, fparams, iparams, q_out,
              history, info)
-    elapsed = time.perf_counter() - start
-    errors = goal_errors(model, q_out, goal_int, goal_flt)
+    return _result(model, goal_int, goal_flt, q_out, method, options,
+                   history[:int(info[3])].copy(), info, time.perf_counter() - start)
+
+
+def _result(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q: np.ndarray,
+            method: str, options: Options, history: np.ndarray, info: np.ndarray,
+            elapsed: float) -> Result:
+    """The `Result` at q, with success and errors measured there and an honest status."""
+    errors = goal_errors(model, q, goal_int, goal_flt)
     success = within_tolerance(errors, goal_flt, options)
     status = STATUSES[int(info[0])]
     if success:
         status = "converged"
     elif status == "converged":
         status = "local_minimum"
-    return Result(q=q_out, success=success, status=status, iterations=int(info[1]),
+    return Result(q=q, success=success, status=status, iterations=int(info[1]),
                   position_error=float(max(errors[:, 0].max(), 0.0)),
                   angle_error=float(max(errors[:, 1].max(), 0.0)),
-                  history=history[:int(info[3])].copy(), method=method,
-                  restarts=int(info[2]), time=elapsed, singular=bool(info[4]),
-                  goal_errors=errors)
+                  history=history, method=method, restarts=int(info[2]), time=elapsed,
+                  singular=bool(info[4]), goal_errors=errors)
