@@ -21,7 +21,7 @@ from iksolve.kernels import kinematics as kin
 WASP = Path(__file__).resolve().parents[2] / "shared" / "data" / "skel" / "wasp.skel"
 
 
-@njit(cache=True)
+@njit  # not cached: a cached copy would keep old kernels compiled into it
 def _kernel_loop(qs, joint_int, origin, prim_int, prim_flt, col_int, col_mult, frame, reps):
     """FK + Jacobian of `frame` for each row of qs, `reps` times; returns a checksum."""
     nj = joint_int.shape[0]
