@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -186,7 +187,7 @@ def test_page_renders_and_follows_a_moved_goal(browser: object, viewer: Viewer) 
             toast.click()  # "software WebGL" notices, for the README's picture
         page.wait_for_function(
             "() => !document.querySelector('.mantine-Notification-closeButton')")
-        DOCS.mkdir(exist_ok=True)
-        page.screenshot(path=str(DOCS / "viewer.png"))
+        if os.environ.get("IKSOLVE_UPDATE_DOCS"):  # the README's picture, only when asked
+            page.screenshot(path=str(DOCS / "viewer.png"))
     finally:
         page.close()
