@@ -37,7 +37,6 @@ import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
@@ -45,6 +44,7 @@ from ..errors import FormatError, InputError, ModelError
 from ..joints import Channels, Fixed
 from ..model import Model, ModelBuilder, Node
 from ._files import read_text
+from ._tokens import Token, TokenStream, split_lines, words
 
 MAX_BYTES = 512 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -60,8 +60,6 @@ _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _INTEGER = re.compile(r"[+-]?\d+")
 _FRAMES = re.compile(r"frames\s*:\s*(.*)", re.IGNORECASE)
 _FRAME_TIME = re.compile(r"frame\s+time\s*:\s*(.*)", re.IGNORECASE)
-_LINE_BREAK = re.compile(r"\r*\n|\r")
-_BRACES = ("{", "}")
 _RENAMES_SHOWN = 5
 _FRAME_FORMAT = "%.9f"  # 1e-9 degrees: read-write-read keeps angles to well under 1e-6 degrees
 
@@ -100,13 +98,6 @@ class Motion:
 
 
 # ----------------------------------------------------------------------------- reading
-class _Token(NamedTuple):
-    """One word of the hierarchy and the 1-based line it is on."""
-
-    text: str
-    line: int
-
-
 @dataclass
 class _Joint:
     """A ``ROOT``/``JOINT``/``End Site`` block as read (offset in file units)."""
@@ -119,61 +110,7 @@ class _Joint:
     channels: tuple[str, ...] | None = None
 
 
-def _lines(text: str) -> list[str]:
-    r"""`text` split into lines: at ``\n`` (with any ``\r`` run before it) and at other ``\r``."""
-    if "\r" in text:
-        text = text.replace("\r\n", "\n")
-        if "\r" in text:
-            text = _LINE_BREAK.sub("\n", text)
-    return text.split("\n")
-
-
-def _lex(lines: Sequence[str]) -> Iterator[_Token]:
-    """The tokens of `lines` with their line numbers, lazily; braces are tokens of their own."""
-    for number, line in enumerate(lines, 1):
-        if "{" in line or "}" in line:
-            line = line.replace("{", " { ").replace("}", " } ")
-        for word in line.split():
-            yield _Token(word, number)
-
-
-class _Tokens:
-    """The hierarchy's token stream with one token of look-ahead."""
-
-    def __init__(self, lines: Sequence[str], path: str | None):
-        self._iter = _lex(lines)
-        self._ahead: _Token | None = None
-        self.path = path
-        self.last_line = 1
-
-    def peek(self) -> _Token | None:
-        """The next token without consuming it, or None at the end of the file."""
-        if self._ahead is None:
-            self._ahead = next(self._iter, None)
-        return self._ahead
-
-    def next(self) -> _Token | None:
-        """Consume and return the next token, or None at the end of the file."""
-        token = self.peek()
-        self._ahead = None
-        if token is not None:
-            self.last_line = token.line
-        return token
-
-    def rest_of_line(self, line: int) -> list[_Token]:
-        """Consume the tokens left on `line` up to (not including) a brace."""
-        out = []
-        while (token := self.peek()) is not None and token.line == line and \
-                token.text not in _BRACES:
-            out.append(self.next())
-        return out
-
-    def error(self, reason: str, line: int | None) -> FormatError:
-        """A FormatError at `line` of this file."""
-        return FormatError(reason, self.path, line)
-
-
-def _expect_brace(tokens: _Tokens, after: str, line: int) -> None:
+def _expect_brace(tokens: TokenStream, after: str, line: int) -> None:
     """Consume the ``{`` that must follow `after` (on `line`).
 
     Raises:
@@ -186,7 +123,7 @@ def _expect_brace(tokens: _Tokens, after: str, line: int) -> None:
                            line if brace is None else brace.line)
 
 
-def _open_block(tokens: _Tokens, keyword: _Token, joints: list[_Joint],
+def _open_block(tokens: TokenStream, keyword: Token, joints: list[_Joint],
                 stack: list[int]) -> None:
     """Read ``NAME {`` after ``ROOT``/``JOINT`` or ``Site {`` after ``End``; push the block.
 
@@ -216,7 +153,7 @@ def _open_block(tokens: _Tokens, keyword: _Token, joints: list[_Joint],
     stack.append(len(joints) - 1)
 
 
-def _read_offset(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
+def _read_offset(tokens: TokenStream, keyword: Token, joint: _Joint) -> None:
     """Read the three numbers of ``OFFSET`` into `joint`.
 
     Raises:
@@ -236,7 +173,7 @@ def _read_offset(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
     joint.offset = values
 
 
-def _read_channels(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
+def _read_channels(tokens: TokenStream, keyword: Token, joint: _Joint) -> None:
     """Read ``CHANNELS n name...`` (names on the same line) into `joint`.
 
     Raises:
@@ -265,7 +202,7 @@ def _read_channels(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
     joint.channels = canonical
 
 
-def _read_item(tokens: _Tokens, token: _Token, joints: list[_Joint], stack: list[int]) -> None:
+def _read_item(tokens: TokenStream, token: Token, joints: list[_Joint], stack: list[int]) -> None:
     """Handle one token inside an open block: OFFSET, CHANNELS, JOINT, End Site or ``}``.
 
     Raises:
@@ -286,7 +223,7 @@ def _read_item(tokens: _Tokens, token: _Token, joints: list[_Joint], stack: list
         raise tokens.error(f"unexpected {token.text!r} in {what}", token.line)
 
 
-def _unclosed(tokens: _Tokens, token: _Token | None, joints: list[_Joint],
+def _unclosed(tokens: TokenStream, token: Token | None, joints: list[_Joint],
               stack: list[int]) -> FormatError:
     """The error for the file ending, or MOTION coming, before the hierarchy is complete."""
     end = "the end of the file" if token is None else f"MOTION (line {token.line})"
@@ -300,7 +237,7 @@ def _unclosed(tokens: _Tokens, token: _Token | None, joints: list[_Joint],
     return tokens.error("missing MOTION section before the end of the file", tokens.last_line)
 
 
-def _parse_hierarchy(tokens: _Tokens) -> tuple[list[_Joint], int]:
+def _parse_hierarchy(tokens: TokenStream) -> tuple[list[_Joint], int]:
     """The blocks of the HIERARCHY section in file order, and the line of ``MOTION``.
 
     Raises:
@@ -520,8 +457,8 @@ def read_bvh(text: str, path: str | None = None) -> tuple[Model, Motion]:
         raise InputError(f"text must be a str, got {type(text).__name__}")
     if len(text) > MAX_BYTES:
         raise FormatError(f"text longer than {MAX_BYTES} characters", path)
-    lines = _lines(text)
-    joints, motion_line = _parse_hierarchy(_Tokens(lines, path))
+    lines = split_lines(text)
+    joints, motion_line = _parse_hierarchy(TokenStream(words(lines), path))
     declared, frame_time, frames_line, start = _frame_header(lines, motion_line, path)
     model = _build(joints, Path(path).stem if path else "bvh", path)
     channels = [c for j in joints for c in j.channels or ()]

@@ -25,10 +25,8 @@ import os
 import re
 import secrets
 import warnings
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
@@ -36,6 +34,7 @@ from ..errors import FormatError, InputError, ModelError
 from ..joints import Ball
 from ..model import Model, ModelBuilder, Node
 from ._files import read_text
+from ._tokens import BRACES, Token, TokenStream, split_lines, words
 
 MAX_CHARS = 16 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -49,18 +48,10 @@ MAX_INDENT = 32
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _VECTORS = ("offset", "boxmin", "boxmax", "pose")
 _LIMITS = {"rotxlimit": 0, "rotylimit": 1, "rotzlimit": 2}
-_BRACES = ("{", "}")
 
 
 class SkelWarning(UserWarning):
     """Something in a ``.skel`` file was skipped (an unknown keyword)."""
-
-
-class _Token(NamedTuple):
-    """One word of the file and the 1-based line it is on."""
-
-    text: str
-    line: int
 
 
 @dataclass
@@ -78,63 +69,23 @@ class _Joint:
     pose: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
-def _lines(text: str) -> list[str]:
-    r"""`text` split into lines: at ``\n`` (with any ``\r`` run before it) and at other ``\r``."""
-    lines = text.split("\n")
-    if "\r" in text:
-        lines = [part for line in lines for part in line.rstrip("\r").split("\r")]
-    return lines
-
-
-def _lex(text: str) -> Iterator[_Token]:
-    """The tokens of `text` with their line numbers, in order; braces are tokens of their own."""
-    if "{" in text or "}" in text:
-        text = text.replace("{", " { ").replace("}", " } ")
-    for number, line in enumerate(_lines(text), 1):
-        for word in line.split():
-            yield _Token(word, number)
-
-
-class _Tokens:
-    """A token stream with one token of look-ahead."""
+class Tokens(TokenStream):
+    """The file's token stream, with the skipping and number reading of ``.skel`` items."""
 
     def __init__(self, text: str, path: str | None):
-        self._iter = _lex(text)
-        self._ahead: _Token | None = None
-        self.path = path
-        self.last_line = 1
+        super().__init__(words(split_lines(text)), path)
         self.skipped = 0
 
-    def peek(self) -> _Token | None:
-        """The next token without consuming it, or None at the end of the file."""
-        if self._ahead is None:
-            self._ahead = next(self._iter, None)
-        return self._ahead
-
-    def next(self) -> _Token | None:
-        """Consume and return the next token, or None at the end of the file."""
-        token = self.peek()
-        self._ahead = None
-        if token is not None:
-            self.last_line = token.line
-        return token
-
-    def error(self, reason: str, line: int | None) -> FormatError:
-        """A FormatError at `line` of this file."""
-        return FormatError(reason, self.path, line)
-
-    def skip_line(self, keyword: _Token) -> None:
+    def skip_line(self, keyword: Token) -> None:
         """Skip the rest of `keyword`'s line (but no brace); warn for the first few skipped."""
         self.skipped += 1
         if self.skipped <= MAX_WARNINGS:
             where = self.path or "<text>"
             warnings.warn(f"{where}:{keyword.line}: unknown keyword {keyword.text!r} skipped",
                           SkelWarning, stacklevel=2)
-        while (token := self.peek()) is not None and token.line == keyword.line and \
-                token.text not in _BRACES:
-            self.next()
+        self.rest_of_line(keyword.line)
 
-    def numbers(self, keyword: _Token, count: int) -> list[float]:
+    def numbers(self, keyword: Token, count: int) -> list[float]:
         """The `count` finite numbers after `keyword`.
 
         Raises:
@@ -164,7 +115,7 @@ class _Tokens:
                           "keywords skipped", SkelWarning, stacklevel=2)
 
 
-def _open_joint(tokens: _Tokens, keyword: _Token, joints: list[_Joint],
+def _open_joint(tokens: Tokens, keyword: Token, joints: list[_Joint],
                 open_joints: list[int]) -> None:
     """Read ``NAME {`` after a ``balljoint`` keyword; the joint becomes the innermost open one.
 
@@ -174,7 +125,7 @@ def _open_joint(tokens: _Tokens, keyword: _Token, joints: list[_Joint],
     if len(joints) == MAX_JOINTS:
         raise tokens.error(f"more than {MAX_JOINTS} joints", keyword.line)
     name = tokens.next()
-    if name is None or name.text in _BRACES:
+    if name is None or name.text in BRACES:
         got = "the end of the file" if name is None else repr(name.text)
         raise tokens.error(f"balljoint needs a name, got {got}",
                            keyword.line if name is None else name.line)
@@ -187,7 +138,7 @@ def _open_joint(tokens: _Tokens, keyword: _Token, joints: list[_Joint],
     open_joints.append(len(joints) - 1)
 
 
-def _read_item(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
+def _read_item(tokens: Tokens, keyword: Token, joint: _Joint) -> None:
     """Read one ``offset``/``box``/``limit``/``pose`` item (or skip an unknown one) into `joint`.
 
     Raises:
@@ -208,7 +159,7 @@ def _read_item(tokens: _Tokens, keyword: _Token, joint: _Joint) -> None:
         tokens.skip_line(keyword)
 
 
-def _parse(tokens: _Tokens) -> list[_Joint]:
+def _parse(tokens: Tokens) -> list[_Joint]:
     """All joints of the file in depth-first pre-order (file order), parents as indices.
 
     Raises:
@@ -229,7 +180,7 @@ def _parse(tokens: _Tokens) -> list[_Joint]:
                 raise tokens.error("a second root balljoint: a .skel file holds one tree",
                                    token.line)
             _open_joint(tokens, token, joints, open_joints)
-        elif joints or token.text in _BRACES:
+        elif joints or token.text in BRACES:
             where = "after the root joint" if joints else "before the root balljoint"
             raise tokens.error(f"unexpected {token.text!r} {where}", token.line)
         else:
@@ -304,7 +255,7 @@ def read_skel(text: str, path: str | None = None) -> Model:
         raise InputError(f"text must be a str, got {type(text).__name__}")
     if len(text) > MAX_CHARS:
         raise FormatError(f"text longer than {MAX_CHARS} characters", path)
-    joints = _parse(_Tokens(text, path))
+    joints = _parse(Tokens(text, path))
     return _build(joints, Path(path).stem if path else "skel", path)
 
 
