@@ -43,14 +43,6 @@ def matvec_into(jac: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def rmatvec(jac: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """J^T y (n,) for J (m, n), without BLAS."""
-    out = np.empty(jac.shape[1])
-    rmatvec_into(jac, y, out)
-    return out
-
-
-@njit(cache=True)
 def rmatvec_into(jac: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
     """Out (n,) <- J^T y, without BLAS."""
     m, n = jac.shape
