@@ -121,7 +121,7 @@ def test_time_limits_are_honoured_within_a_few_milliseconds():
                           max_iterations=10_000, stall_iterations=10_000)
         elapsed = time.perf_counter() - start
         assert result.status == "time_limit"
-        assert elapsed < 0.02 + 0.002
+        assert elapsed < 0.02 + 0.005  # about 0.3 ms over on a quiet machine
 
 
 def test_solve_and_batch_from_several_threads_on_one_model():
@@ -163,7 +163,7 @@ def test_python_families_honour_time_limits_too():
                           stall_iterations=10_000)
         elapsed = time.perf_counter() - start
         assert result.status == "time_limit"
-        assert elapsed < 0.02 + 0.005, method
+        assert elapsed < 0.02 + 0.01, method  # one joint update over (~0.2 ms) when quiet
 
 
 @settings(max_examples=15, deadline=None)

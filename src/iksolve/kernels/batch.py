@@ -11,8 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .goals import evaluate_goals, goal_rows
-from .kinematics import forward_kinematics
+from .goals import errors_at
 from .solve import I_SEED, solve
 
 
@@ -31,14 +30,9 @@ def _solve_row(i, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, 
     info[i, 0] = row_info[0]
     info[i, 1] = row_info[1]
     info[i, 2] = row_info[2]
-    world = np.empty((joint_int.shape[0], 4, 4))
-    columns = np.empty((col_int.shape[0], 3))
-    no_custom = np.empty((0, 4, 4))
-    forward_kinematics(q_out[i], joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
-                       world, columns, columns.copy())
-    rows = goal_rows(goal_int)
     per_goal = np.empty((goal_int.shape[0], 2))
-    evaluate_goals(world, goal_int, goal_flts[i], rows, np.empty(rows[-1]), per_goal)
+    errors_at(q_out[i], joint_int, origin, prim_int, prim_flt, col_int.shape[0], goal_int,
+              goal_flts[i], per_goal)
     errors[i, 0] = max(0.0, per_goal[:, 0].max())
     errors[i, 1] = max(0.0, per_goal[:, 1].max())
 

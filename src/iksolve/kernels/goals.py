@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kinematics import jacobian_at
+from .kinematics import forward_kinematics, jacobian_at
 from .rotation import rotvec_from_matrix_scalars
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
@@ -226,3 +226,25 @@ def _aim_rows(world: np.ndarray, frame: int, flt: np.ndarray, g: int,
             out[r0, v] = 0.0
             out[r0 + 1, v] = 0.0
             out[r0 + 2, v] = 0.0
+
+
+@njit(cache=True)
+def errors_at(
+    q: np.ndarray,
+    joint_int: np.ndarray,
+    origin: np.ndarray,
+    prim_int: np.ndarray,
+    prim_flt: np.ndarray,
+    column_count: int,
+    goal_int: np.ndarray,
+    goal_flt: np.ndarray,
+    errors: np.ndarray,
+) -> None:
+    """Per-goal position and angle errors (ng, 2) at q, for a model without custom joints."""
+    world = np.empty((joint_int.shape[0], 4, 4))
+    columns = np.empty((column_count, 3))
+    no_custom = np.empty((0, 4, 4))
+    forward_kinematics(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom, world,
+                       columns, columns.copy())
+    rows = goal_rows(goal_int)
+    evaluate_goals(world, goal_int, goal_flt, rows, np.empty(rows[-1]), errors)

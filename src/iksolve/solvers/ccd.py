@@ -176,7 +176,8 @@ def restart_configuration(model: Model, q0: np.ndarray, scale: np.ndarray,
 
 def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
                  options: Options, scale: np.ndarray, method: str,
-                 attempt: Callable[[np.ndarray, float], Attempt]) -> Result:
+                 attempt: Callable[[np.ndarray, float], Attempt],
+                 start: float | None = None) -> Result:
     """Run `attempt` from q0, then from seeded random restarts, and keep the best answer.
 
     Stops at the first attempt within tolerance, after ``options.restarts`` restarts, or at
@@ -191,8 +192,10 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         scale: (nv,) column scale; DOFs with scale 0 keep their q0 values in restarts.
         method: the method name the `Result` carries.
         attempt: ``attempt(q_start, deadline) -> Attempt``.
+        start: `time.perf_counter` value the time limit counts from (default: now), so a
+            method's set-up before the attempts counts against it.
     """
-    start = time.perf_counter()
+    start = time.perf_counter() if start is None else start
     deadline = start + (np.inf if options.time_limit is None else options.time_limit)
     rng = np.random.default_rng(options.seed)
     best: Attempt | None = None
@@ -507,6 +510,7 @@ def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.n
     Raises:
         InputError: Aim or Distance goals, or a model with custom joints.
     """
+    start = time.perf_counter()
     require(model, goal_int, (POSITION, ORIENTATION, POSE), "ccd",
             "Position, Orientation and Pose")
     sweep = _Sweep(model, goal_int, goal_flt, scale)
@@ -514,4 +518,4 @@ def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.n
     def attempt(q_start: np.ndarray, deadline: float) -> Attempt:
         return iterate(evaluate(model, q_start, goal_int, goal_flt), options, deadline, sweep)
 
-    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "ccd", attempt)
+    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "ccd", attempt, start)

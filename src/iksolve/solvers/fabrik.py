@@ -205,10 +205,12 @@ def solve_fabrik(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     Raises:
         InputError: goals other than Position, or a model with custom joints.
     """
+    start = time.perf_counter()
     require(model, goal_int, (POSITION,), "fabrik", "Position")
     points = _Points(model, goal_int, goal_flt, scale)
 
     def attempt(q_start: np.ndarray, deadline: float) -> Attempt:
         return iterate(evaluate(model, q_start, goal_int, goal_flt), options, deadline, points)
 
-    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "fabrik", attempt)
+    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "fabrik", attempt,
+                        start)

@@ -47,20 +47,25 @@ def goal_errors(model: Model, q: np.ndarray, goal_int: np.ndarray,
                 goal_flt: np.ndarray) -> np.ndarray:
     """(ng, 2) position and angle error of each goal at q (-1 where not applicable).
 
-    Goes through `Model.fk_array`, so custom joints are evaluated too.
+    Compiled in one call; models with custom joints go through `Model.fk_array`.
     """
     errors = np.empty((goal_int.shape[0], 2))
-    rows = kgoals.goal_rows(goal_int)
-    kgoals.evaluate_goals(model.fk_array(q), goal_int, goal_flt, rows, np.empty(rows[-1]),
-                          errors)
+    if model.has_custom:
+        rows = kgoals.goal_rows(goal_int)
+        kgoals.evaluate_goals(model.fk_array(q), goal_int, goal_flt, rows,
+                              np.empty(rows[-1]), errors)
+    else:
+        kgoals.errors_at(q, model._joint_int, model._origin, model._prim_int, model._prim_flt,
+                         len(model._col_int), goal_int, goal_flt, errors)
     return errors
 
 
 def within_tolerance(errors: np.ndarray, goal_flt: np.ndarray, options: Options) -> bool:
     """True when per-goal errors (ng, 2) meet the tolerances (a goal's own, else the solve's)."""
-    position_tol = np.where(goal_flt[:, 20] >= 0, goal_flt[:, 20], options.tolerance)
-    return bool(np.all(errors[:, 0] <= position_tol)
-                and np.all(errors[:, 1] <= options.angle_tolerance))
+    for (position, angle), own in zip(errors.tolist(), goal_flt[:, 20].tolist(), strict=True):
+        if position > (own if own >= 0 else options.tolerance) or angle > options.angle_tolerance:
+            return False
+    return True
 
 
 def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
