@@ -75,3 +75,11 @@ def test_import_does_not_compile():
             "assert not k.forward_kinematics.signatures and not s.solve.signatures")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_readme_example_runs():
+    text = (ROOT / "README.md").read_text()
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)  # our own README
+    assert namespace["r"].success and namespace["b"].success.mean() > 0.99
