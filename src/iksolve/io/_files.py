@@ -1,7 +1,10 @@
-"""Reading model files from disk with size caps and errors that name the file."""
+"""Model files on disk: reading with size caps and errors that name the file, atomic writes."""
 
 from __future__ import annotations
 
+import os
+import secrets
+from collections.abc import Iterable
 from pathlib import Path
 
 from ..errors import FormatError
@@ -37,3 +40,23 @@ def read_text(path: Path, limit: int) -> str:
     except UnicodeDecodeError as err:
         line = data.count(b"\n", 0, err.start) + 1
         raise FormatError("not UTF-8 text", path, line) from err
+
+
+def write_text_atomically(path: str | os.PathLike[str], chunks: Iterable[str]) -> None:
+    """Write UTF-8 text (LF line ends) to a hidden temporary file beside `path`, then rename.
+
+    A failure at any point (also inside `chunks`) removes the temporary file and leaves an
+    existing `path` as it was.
+
+    Raises:
+        OSError: the file cannot be written.
+    """
+    target = Path(path)
+    temporary = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+    try:
+        with open(temporary, "x", encoding="utf-8", newline="\n") as handle:
+            handle.writelines(chunks)
+        os.replace(temporary, target)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise

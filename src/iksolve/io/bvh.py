@@ -32,7 +32,6 @@ from __future__ import annotations
 import itertools
 import os
 import re
-import secrets
 import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -43,7 +42,7 @@ import numpy as np
 from ..errors import FormatError, InputError, ModelError
 from ..joints import Channels, Fixed
 from ..model import Model, ModelBuilder, Node
-from ._files import read_text
+from ._files import read_text, write_text_atomically
 from ._tokens import Token, TokenStream, split_lines, words
 
 MAX_BYTES = 512 * 2**20
@@ -636,13 +635,4 @@ def save_bvh(path: str | os.PathLike[str], model: Model, motion: Motion) -> None
         InputError: the motion does not fit the model; nothing is written then.
         OSError: the file cannot be written; an existing file is left as it was.
     """
-    chunks = _chunks(model, motion)
-    target = Path(path)
-    temporary = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
-    try:
-        with open(temporary, "x", encoding="utf-8", newline="\n") as handle:
-            handle.writelines(chunks)
-        os.replace(temporary, target)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    write_text_atomically(path, _chunks(model, motion))

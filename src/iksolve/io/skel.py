@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import secrets
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,7 +32,7 @@ import numpy as np
 from ..errors import FormatError, InputError, ModelError
 from ..joints import Ball
 from ..model import Model, ModelBuilder, Node
-from ._files import read_text
+from ._files import read_text, write_text_atomically
 from ._tokens import BRACES, Token, TokenStream, split_lines, words
 
 MAX_CHARS = 16 * 2**20
@@ -370,13 +369,4 @@ def save_skel(path: str | os.PathLike[str], model: Model) -> None:
             written then.
         OSError: the file cannot be written; an existing file is left as it was.
     """
-    text = write_skel(model)
-    target = Path(path)
-    temporary = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
-    try:
-        with open(temporary, "x", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-        os.replace(temporary, target)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    write_text_atomically(path, [write_skel(model)])
