@@ -5,7 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator
 from typing import NamedTuple
 
-from ..errors import FormatError
+import numpy as np
+
+from ..errors import FormatError, ModelError
+from ..model import Node
 
 BRACES = ("{", "}")
 
@@ -68,3 +71,17 @@ class TokenStream:
     def error(self, reason: str, line: int | None) -> FormatError:
         """A FormatError at `line` of this file."""
         return FormatError(reason, self.path, line)
+
+
+def check_writable_frame(node: Node, format_name: str) -> None:
+    """ModelError unless `node` has a name these formats can hold and an offset-only origin.
+
+    Names must be non-empty, without whitespace or braces (they are words of the file); the
+    origin's rotation must be the identity (the formats store offsets only).
+    """
+    if not node.name or any(c.isspace() or c in "{}" for c in node.name):
+        raise ModelError(f"frame {node.name!r}: a {format_name} name must be non-empty, without "
+                         "whitespace or braces")
+    if not np.array_equal(node.origin[:3, :3], np.eye(3)):
+        raise ModelError(f"frame {node.name!r}: origin rotation is not the identity; "
+                         f"{format_name} stores offsets only")

@@ -43,7 +43,7 @@ from ..errors import FormatError, InputError, ModelError
 from ..joints import Channels, Fixed
 from ..model import Model, ModelBuilder, Node
 from ._files import read_text, write_text_atomically
-from ._tokens import Token, TokenStream, split_lines, words
+from ._tokens import Token, TokenStream, check_writable_frame, split_lines, words
 
 MAX_BYTES = 512 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -503,12 +503,7 @@ def _check_node(node: Node) -> None:
     if isinstance(joint, Channels) and len({c.lower() for c in joint.channels}) < joint.nq:
         raise ModelError(f"frame {node.name!r}: repeated channel in {joint.channels}; a BVH "
                          "joint lists each channel at most once")
-    if not node.name or any(c.isspace() or c in "{}" for c in node.name):
-        raise ModelError(f"frame {node.name!r}: a BVH name must be non-empty, without "
-                         "whitespace or braces")
-    if not np.array_equal(node.origin[:3, :3], np.eye(3)):
-        raise ModelError(f"frame {node.name!r}: origin rotation is not the identity; "
-                         "BVH stores offsets only")
+    check_writable_frame(node, "BVH")
 
 
 def _check_motion(model: Model, motion: Motion) -> None:

@@ -33,7 +33,7 @@ from ..errors import FormatError, InputError, ModelError
 from ..joints import Ball
 from ..model import Model, ModelBuilder, Node
 from ._files import read_text, write_text_atomically
-from ._tokens import BRACES, Token, TokenStream, split_lines, words
+from ._tokens import BRACES, Token, TokenStream, check_writable_frame, split_lines, words
 
 MAX_CHARS = 16 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -287,12 +287,7 @@ def _check_node(node: Node) -> None:
             what += f"(order={joint.order!r}, intrinsic={joint.intrinsic})"
         raise ModelError(f"frame {node.name!r}: .skel holds only Ball('xyz') joints with "
                          f"intrinsic=False, got {what}")
-    if not node.name or any(c.isspace() or c in "{}" for c in node.name):
-        raise ModelError(f"frame {node.name!r}: a .skel name must be non-empty, without "
-                         "whitespace or braces")
-    if not np.array_equal(node.origin[:3, :3], np.eye(3)):
-        raise ModelError(f"frame {node.name!r}: origin rotation is not the identity; "
-                         ".skel stores offsets only")
+    check_writable_frame(node, ".skel")
     for axis, lower, upper in zip("xyz", joint.lower, joint.upper, strict=True):
         free = lower == -np.inf and upper == np.inf
         if not (free or (np.isfinite(lower) and np.isfinite(upper))):
