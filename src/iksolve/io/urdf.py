@@ -24,7 +24,9 @@ How a file becomes a model:
       ``planar``: `Planar`, one frame, compiled like every joint but `Custom`.
     * Axes default to (1, 0, 0) and are normalised. ``<limit>`` is required for revolute
       and prismatic joints; a missing ``lower``/``upper`` is 0, as the spec says. Limits
-      of continuous, floating and planar joints are not used.
+      of continuous, floating and planar joints are not used. URDF has no rest pose: a
+      joint's rest value (``rest_pose()``, the start of ``solve``) is the middle of its
+      limits, 0 where a limit is infinite.
     * A ``<mimic>`` joint becomes `Mimic`, following the leader joint's child link
       (``multiplier * q_leader + offset``); a chain of mimics is collapsed onto its first
       actuated joint. A follower whose leader is cut away by ``base``/``tip`` moves on
@@ -493,6 +495,13 @@ def _leader(joint: _Joint, by_name: dict[str, _Joint],
     return None if current is joint else (current, multiplier, offset)
 
 
+def _middle(joint: _Joint) -> float:
+    """The rest value URDF lacks: the middle of the limits (the most room both ways), else 0."""
+    if np.isfinite(joint.lower) and np.isfinite(joint.upper):
+        return 0.5 * (joint.lower + joint.upper)
+    return 0.0
+
+
 def _model_joint(joint: _Joint, leader: tuple[_Joint, float, float] | None) -> Joint:
     """The iksolve joint of a URDF joint (a `Mimic` when `leader` is given)."""
     if leader is not None:
@@ -500,9 +509,10 @@ def _model_joint(joint: _Joint, leader: tuple[_Joint, float, float] | None) -> J
         return Mimic(followed.child, joint.axis, multiplier, offset,
                      revolute=joint.kind != "prismatic")
     if joint.kind in ("revolute", "continuous"):
-        return Hinge(joint.axis, joint.lower, joint.upper, name=joint.name)
+        return Hinge(joint.axis, joint.lower, joint.upper, rest=_middle(joint), name=joint.name)
     if joint.kind == "prismatic":
-        return Prismatic(joint.axis, joint.lower, joint.upper, name=joint.name)
+        return Prismatic(joint.axis, joint.lower, joint.upper, rest=_middle(joint),
+                         name=joint.name)
     if joint.kind == "floating":
         return Free(name=joint.name)
     if joint.kind == "planar":
