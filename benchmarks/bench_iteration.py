@@ -60,13 +60,13 @@ def _fk_jacobian_loop(q, joint_int, origin, prim_int, prim_flt, col_int, col_mul
 @njit
 def _solve_loop(reps, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
                 scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-                step_limit, goal_int, goal_flt, fparams, iparams, q_out, history, info):
+                step_limit, goal_int, goal_flt, fparams, iparams, q_out, history, info, errors):
     """`reps` solves from q0; returns the total iteration count."""
     total = 0
     for _ in range(reps):
         ks.solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
                  scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-                 step_limit, goal_int, goal_flt, fparams, iparams, q_out, history, info)
+                 step_limit, goal_int, goal_flt, fparams, iparams, q_out, history, info, errors)
         total += info[1]
     return total
 
@@ -86,7 +86,7 @@ def _solve_args(model: ik.Model, goals: list[ik.Goal], method: str,
             model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
             model._quat_v, model.lower, model.upper, lo, hi, model._rest, scale,
             sj._step_limits(model, opts), goal_int, goal_flt, fparams, iparams, q0.copy(),
-            history, np.zeros(5, dtype=np.int64))
+            history, np.zeros(6, dtype=np.int64), np.empty((goal_int.shape[0], 2)))
 
 
 def _min_time(fn, repeats: int) -> float:  # type: ignore[no-untyped-def]

@@ -208,6 +208,31 @@ def test_bad_goals_name_themselves():
         ik.solve(ARM, [])
 
 
+def test_goals_are_immutable_values():
+    target = np.array([0.3, 0.0, 0.5])
+    goal = ik.Position("flange", target)
+    target[0] = 9.0  # the caller's array is copied, not shared
+    assert goal.target[0] == 0.3
+    with pytest.raises(AttributeError, match="immutable"):
+        goal.target = (0.1, 0.0, 0.5)
+    with pytest.raises(ValueError, match="read-only"):
+        goal.target[0] = 0.1
+    assert ik.solve(ARM, goal).goal_errors.shape == (1, 2)
+
+
+def test_remembered_options_still_take_effect_and_are_checked():
+    goal = ik.Position("flange", ARM.fk(ARM.random_configuration(4))["flange"][:3, 3])
+    loose = ik.solve(ARM, goal, tolerance=1e-2, restarts=1)
+    tight = ik.solve(ARM, goal, tolerance=1e-8, restarts=1)
+    assert loose.iterations < tight.iterations and tight.position_error <= 1e-8
+    assert ik.solve(ARM, goal, tolerance=1e-2, restarts=1).iterations == loose.iterations
+    with pytest.raises(ik.InputError, match="restarts"):
+        ik.solve(ARM, goal, tolerance=1e-2, restarts=True)  # True == 1, but not an integer
+    for i in range(100):  # many different option sets: the memory stays bounded
+        ik.solve(ARM, goal, tolerance=1e-3 + 1e-5 * i)
+    assert len(ARM._plans) <= 64
+
+
 def test_target_clamp_shortens_steps_but_still_converges():
     target = ARM.fk(ARM.random_configuration(6))["flange"][:3, 3]
     free = ik.solve(ARM, [ik.Position("flange", target)], method="dls", restarts=0)

@@ -146,6 +146,9 @@ def test_joint_kinds_limits_and_names():
     j1 = panda.dof_names.index("panda_joint1")
     assert (panda.lower[j1], panda.upper[j1]) == (-2.8973, 2.8973)
     assert isinstance(panda.nodes[panda.frame_index("panda_leftfinger")].joint, ik.Prismatic)
+    # URDF has no rest pose: the middle of the limits, 0 where a limit is infinite
+    np.testing.assert_allclose(panda.rest_pose(), 0.5 * (panda.lower + panda.upper))
+    np.testing.assert_array_equal(model.rest_pose()[continuous], 0.0)
 
 
 def test_missing_limit_bounds_are_zero_and_the_declared_encoding_is_read(tmp_path):

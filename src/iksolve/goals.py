@@ -8,6 +8,7 @@ in the world.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -17,33 +18,54 @@ from .model import Model
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
 ROWS = {POSITION: 3, ORIENTATION: 3, POSE: 6, AIM: 3, DISTANCE: 1}
-_EYE3 = np.eye(3)
-GOAL_FLOATS = 21  # layout: see kernels/goals.py
+GOAL_FLOATS = 21  # layout: see kernels/goals.py (and `Goal._store`)
+_ZERO3 = np.zeros(3)
+_ZERO3.flags.writeable = False
+_EYE9 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+_NONE3 = [0.0, 0.0, 0.0]
 
 
 def _finite(value: Sequence[float] | np.ndarray, shape: tuple[int, ...], what: str) -> np.ndarray:
-    """A finite float array of `shape`; InputError naming `what` otherwise."""
-    arr = np.asarray(value, dtype=float)
+    """A finite float array of `shape`, a read-only copy; InputError naming `what` otherwise."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} must be numbers of shape {shape}, got {value!r}") from None
     if arr.shape != shape:
         raise InputError(f"{what} must have shape {shape}, got {arr.shape}")
-    if not np.isfinite(arr).all():
+    # (a Python loop over a few numbers beats numpy's reductions at this size)
+    if not all(map(math.isfinite, arr.ravel().tolist())):
         raise InputError(f"{what} contains NaN or inf")
+    arr.flags.writeable = False
     return arr
 
 
-def _rotation(value: np.ndarray, what: str) -> np.ndarray:
-    """A proper 3x3 rotation (from a 3x3 or the rotation block of a 4x4); InputError if not."""
-    arr = np.asarray(value, dtype=float)
-    if arr.shape == (4, 4):
-        arr = arr[:3, :3]
-    rot = _finite(arr, (3, 3), what)
-    if np.abs(rot @ rot.T - _EYE3).max() > 1e-6 or np.linalg.det(rot) < 0:
+def _positive_weight(weight: float) -> float:
+    try:
+        value = float(weight)
+    except (TypeError, ValueError):
+        raise InputError(f"weight must be a number, got {weight!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"weight must be finite and > 0, got {weight!r}")
+    return value
+
+
+def _check_rotation(rows: list[float], what: str) -> None:
+    """InputError unless the 9 numbers (row-major 3x3) are orthonormal (1e-6) with det +1."""
+    a, b, c, d, e, f, g, h, i = rows
+    defect = max(abs(a * a + b * b + c * c - 1.0), abs(d * d + e * e + f * f - 1.0),
+                 abs(g * g + h * h + i * i - 1.0), abs(a * d + b * e + c * f),
+                 abs(a * g + b * h + c * i), abs(d * g + e * h + f * i))
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if defect > 1e-6 or det < 0:
         raise InputError(f"{what} is not a rotation matrix (orthonormal, det +1)")
-    return rot
 
 
 class Goal:
     """Base of all goals: an effector frame, a weight, and an optional local point.
+
+    Goals are values: their attributes cannot change after construction (make a new goal to
+    move one), so each goal is checked and encoded for the kernels once, when it is made.
 
     Args:
         effector: frame name.
@@ -52,26 +74,38 @@ class Goal:
     """
 
     kind: int = POSITION
+    other: str | None = None
 
     def __init__(self, effector: str, weight: float = 1.0,
                  point: Sequence[float] | None = None):
+        self._store(effector, weight, point, _NONE3, _EYE9)
+
+    def _store(self, effector: str, weight: float, point: Sequence[float] | None,
+               goal_point: list[float], rotation: list[float], goal_axis: list[float] = _NONE3,
+               goal_distance: float = 0.0, **attributes: object) -> None:
+        """Check the common fields, set every attribute and the encoded float row, once.
+
+        The row (GOAL_FLOATS,) is laid out as `iksolve.kernels.goals` reads it; -1 last: no
+        per-goal position tolerance.
+        """
         if not isinstance(effector, str | int):
             raise InputError(f"effector must be a frame name, got {effector!r}")
-        self.effector = effector
-        if not (np.isfinite(weight) and weight > 0):
-            raise InputError(f"weight must be finite and > 0, got {weight!r}")
-        self.weight = float(weight)
-        self.point = np.zeros(3) if point is None else _finite(point, (3,), "point")
+        point_arr = _ZERO3 if point is None else _finite(point, (3,), "point")
+        weight = _positive_weight(weight)
+        row = np.array([*point_arr.tolist(), *goal_point, *rotation, *goal_axis, weight,
+                        goal_distance, -1.0])
+        row.flags.writeable = False
+        self.__dict__.update(effector=effector, weight=weight, point=point_arr, **attributes,
+                             _row=row)
 
-    def encode(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """Integer row (kind, frame, other frame) and float row of this goal for the kernels."""
-        ints = np.array([self.kind, model.frame_index(self.effector), -1], dtype=np.int64)
-        floats = np.zeros(GOAL_FLOATS)
-        floats[0:3] = self.point
-        floats[6:15] = _EYE3.ravel()
-        floats[18] = self.weight
-        floats[20] = -1.0  # no per-goal position tolerance: use the solve's
-        return ints, floats
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{type(self).__name__} goals are immutable; make a new one "
+                             f"instead of setting {name!r}")
+
+    def encode(self, model: Model) -> tuple[tuple[int, int, int], np.ndarray]:
+        """Integer row (kind, frame, other frame) and read-only float row for the kernels."""
+        other = -1 if self.other is None else model.frame_index(self.other, "other")
+        return (self.kind, model.frame_index(self.effector), other), self._row
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.effector!r}, weight={self.weight})"
@@ -84,14 +118,8 @@ class Position(Goal):
 
     def __init__(self, effector: str, target: Sequence[float], weight: float = 1.0,
                  point: Sequence[float] | None = None):
-        super().__init__(effector, weight, point)
-        self.target = _finite(target, (3,), "target")
-
-    def encode(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """See `Goal.encode`."""
-        ints, floats = super().encode(model)
-        floats[3:6] = self.target
-        return ints, floats
+        target_arr = _finite(target, (3,), "target")
+        self._store(effector, weight, point, target_arr.tolist(), _EYE9, target=target_arr)
 
 
 class Orientation(Goal):
@@ -100,14 +128,11 @@ class Orientation(Goal):
     kind = ORIENTATION
 
     def __init__(self, effector: str, target: np.ndarray, weight: float = 1.0):
-        super().__init__(effector, weight)
-        self.target = _rotation(target, "target")
-
-    def encode(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """See `Goal.encode`."""
-        ints, floats = super().encode(model)
-        floats[6:15] = self.target.ravel()
-        return ints, floats
+        arr = np.asarray(target)
+        rot = _finite(arr[:3, :3] if arr.shape == (4, 4) else arr, (3, 3), "target")
+        rows = rot.ravel().tolist()
+        _check_rotation(rows, "target")
+        self._store(effector, weight, None, _NONE3, rows, target=rot)
 
 
 class Pose(Goal):
@@ -117,17 +142,11 @@ class Pose(Goal):
 
     def __init__(self, effector: str, target: np.ndarray, weight: float = 1.0,
                  point: Sequence[float] | None = None):
-        super().__init__(effector, weight, point)
         matrix = _finite(target, (4, 4), "target")
-        self.target = matrix.copy()
-        self.target[:3, :3] = _rotation(matrix, "target")
-
-    def encode(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """See `Goal.encode`."""
-        ints, floats = super().encode(model)
-        floats[3:6] = self.target[:3, 3]
-        floats[6:15] = self.target[:3, :3].ravel()
-        return ints, floats
+        m = matrix.ravel().tolist()
+        rows = [*m[0:3], *m[4:7], *m[8:11]]
+        _check_rotation(rows, "target")
+        self._store(effector, weight, point, [m[3], m[7], m[11]], rows, target=matrix)
 
 
 class Aim(Goal):
@@ -140,20 +159,15 @@ class Aim(Goal):
 
     def __init__(self, effector: str, axis: Sequence[float], point: Sequence[float],
                  weight: float = 1.0, origin: Sequence[float] | None = None):
-        super().__init__(effector, weight, origin)
         axis_arr = _finite(axis, (3,), "axis")
         norm = float(np.linalg.norm(axis_arr))
         if norm < 1e-12:
             raise InputError("axis must be a non-zero 3-vector")
-        self.axis = axis_arr / norm
-        self.target = _finite(point, (3,), "point")
-
-    def encode(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """See `Goal.encode`."""
-        ints, floats = super().encode(model)
-        floats[3:6] = self.target
-        floats[15:18] = self.axis
-        return ints, floats
+        unit = axis_arr / norm
+        unit.flags.writeable = False
+        target = _finite(point, (3,), "point")
+        self._store(effector, weight, origin, target.tolist(), _EYE9, unit.tolist(),
+                    axis=unit, target=target)
 
 
 class Distance(Goal):
@@ -169,45 +183,38 @@ class Distance(Goal):
                  target: Sequence[float] | None = None, weight: float = 1.0,
                  point: Sequence[float] | None = None,
                  other_point: Sequence[float] | None = None):
-        super().__init__(effector, weight, point)
         if (other is None) == (target is None):
             raise InputError("Distance needs exactly one of other= (a frame) or target=")
         if not (np.isfinite(distance) and distance >= 0):
             raise InputError(f"distance must be finite and >= 0, got {distance!r}")
-        self.distance = float(distance)
-        self.other = other
-        self.target = None if target is None else _finite(target, (3,), "target")
-        self.other_point = (np.zeros(3) if other_point is None
-                            else _finite(other_point, (3,), "other_point"))
-
-    def encode(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """See `Goal.encode`."""
-        ints, floats = super().encode(model)
-        if self.other is not None:
-            ints[2] = model.frame_index(self.other, "other")
-            floats[3:6] = self.other_point
-        else:
-            floats[3:6] = self.target  # type: ignore[assignment]
-        floats[19] = self.distance
-        return ints, floats
+        target_arr = None if target is None else _finite(target, (3,), "target")
+        other_arr = _ZERO3 if other_point is None else _finite(other_point, (3,), "other_point")
+        second = other_arr if target_arr is None else target_arr
+        self._store(effector, weight, point, second.tolist(), _EYE9, _NONE3, float(distance),
+                    distance=float(distance), other=other, target=target_arr,
+                    other_point=other_arr)
 
 
 def encode_goals(model: Model, goals: Goal | Sequence[Goal]) -> tuple[np.ndarray, np.ndarray]:
-    """Stack goals into kernel arrays: ints (ng, 3) and floats (ng, GOAL_FLOATS).
+    """Stack goals into new kernel arrays: ints (ng, 3) and floats (ng, GOAL_FLOATS).
 
     Raises:
         InputError: no goals, a non-goal in the list, or an unknown effector.
     """
-    items = [goals] if isinstance(goals, Goal) else list(goals)
+    if isinstance(goals, Goal):
+        ints, floats = goals.encode(model)
+        return np.array([ints], dtype=np.int64), floats[None].copy()
+    items = list(goals)
     if not items:
         raise InputError("goals must contain at least one goal")
-    ints = np.zeros((len(items), 3), dtype=np.int64)
-    floats = np.zeros((len(items), GOAL_FLOATS))
+    int_rows, float_rows = [], []
     for i, goal in enumerate(items):
         if not isinstance(goal, Goal):
             raise InputError(f"goals[{i}] is not a goal: {goal!r}")
-        ints[i], floats[i] = goal.encode(model)
-    return ints, floats
+        ints, floats = goal.encode(model)
+        int_rows.append(ints)
+        float_rows.append(floats)
+    return np.array(int_rows, dtype=np.int64), np.array(float_rows)
 
 
 def row_count(ints: np.ndarray) -> int:

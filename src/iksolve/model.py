@@ -185,6 +185,8 @@ class Model:
         self.joint_names = tuple(names)
         self._index = {n: i for i, n in enumerate(names)}
         self._flatten()
+        self._rest_start = self.clamp(self._rest)  # the start of a solve without q0
+        self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
 
     # ----------------------------------------------------------------- flattening
     def _flatten(self) -> None:
@@ -427,14 +429,18 @@ class Model:
     def clamp_start(self, q: Sequence[float] | np.ndarray, argument: str = "q0") -> np.ndarray:
         """`clamp(q)`, warning (IKWarning, naming `argument` and the DOF) if q was outside."""
         arr = self.check_config(q, argument)
-        outside = np.nonzero((arr < self.lower - 1e-12) | (arr > self.upper + 1e-12))[0]
-        if outside.size:
-            i = int(outside[0])
-            warnings.warn(f"{argument} is outside the joint limits at coordinate {i} "
-                          f"({arr[i]:.6g} not in [{self.lower[i]:.6g}, {self.upper[i]:.6g}]); "
-                          f"clamped ({outside.size} coordinate(s) in all)", IKWarning,
-                          stacklevel=3)
-        return self.clamp(arr)
+        out = np.clip(arr, self.lower, self.upper)
+        if (out != arr).any():
+            outside = np.nonzero(np.abs(out - arr) > 1e-12)[0]
+            if outside.size:
+                i = int(outside[0])
+                warnings.warn(f"{argument} is outside the joint limits at coordinate {i} "
+                              f"({arr[i]:.6g} not in [{self.lower[i]:.6g}, "
+                              f"{self.upper[i]:.6g}]); clamped ({outside.size} coordinate(s) "
+                              "in all)", IKWarning, stacklevel=3)
+        for qi in self._quat_q:
+            out[qi:qi + 4] /= np.linalg.norm(out[qi:qi + 4])
+        return out
 
     def within_limits(self, q: Sequence[float] | np.ndarray, tol: float = 0.0) -> bool:
         """True when every coordinate of `q` is within [lower - tol, upper + tol]."""
@@ -443,7 +449,7 @@ class Model:
 
     def rest_pose(self) -> np.ndarray:
         """The rest ("comfortable default") configuration (nq,), clamped to the limits."""
-        return self.clamp(self._rest)
+        return self._rest_start.copy()
 
     def neutral(self) -> np.ndarray:
         """Zero for scalar coordinates, identity for quaternions, clamped to the limits."""

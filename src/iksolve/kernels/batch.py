@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .goals import errors_at
 from .solve import I_SEED, solve
 
 
@@ -22,17 +21,15 @@ def _solve_row(i, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, 
     """Solve row i from q0 into q_out[i]; fill info[i] and errors[i]."""
     params = iparams.copy()
     params[I_SEED] = iparams[I_SEED] + i
-    row_info = np.zeros(5, dtype=np.int64)
+    row_info = np.zeros(6, dtype=np.int64)
     no_history = np.empty((0, 3))
+    per_goal = np.empty((goal_int.shape[0], 2))
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
           quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale, step_limit,
-          goal_int, goal_flts[i], fparams, params, q_out[i], no_history, row_info)
+          goal_int, goal_flts[i], fparams, params, q_out[i], no_history, row_info, per_goal)
     info[i, 0] = row_info[0]
     info[i, 1] = row_info[1]
     info[i, 2] = row_info[2]
-    per_goal = np.empty((goal_int.shape[0], 2))
-    errors_at(q_out[i], joint_int, origin, prim_int, prim_flt, col_int.shape[0], goal_int,
-              goal_flts[i], per_goal)
     errors[i, 0] = max(0.0, per_goal[:, 0].max())
     errors[i, 1] = max(0.0, per_goal[:, 1].max())
 

@@ -10,7 +10,9 @@ target clamp [units] (largest position error a step aims to remove, inf: off).
 ``iparams``: method, max iterations per attempt, restarts, seed, stall iterations (steps
 without progress before `local_minimum`), CG iterations.
 
-``info`` out: status, iterations, restarts used, history length, singular flag.
+``info`` out: status, iterations, restarts used, history length, singular flag, and 1 when
+the answer meets the tolerances (0 otherwise); ``errors_out`` (ng, 2): position and angle
+error of each goal at the answer (-1 where a goal has no such part).
 """
 
 from __future__ import annotations
@@ -228,6 +230,7 @@ def solve(
     q_out: np.ndarray,
     history: np.ndarray,
     info: np.ndarray,
+    errors_out: np.ndarray,
 ) -> None:
     """Solve the goals from q0 (nq,); the best q goes to q_out, one row per step to history.
 
@@ -415,6 +418,7 @@ def solve(
             best_status = status
             best_done = done
             q_out[:] = q
+            errors_out[:] = errors
         if done or out_of_time:
             break
         if monotonic_seconds() - t_start > fparams[F_TIME]:
@@ -425,3 +429,4 @@ def solve(
     info[2] = attempts
     info[3] = hist_len
     info[4] = 1 if singular else 0
+    info[5] = 1 if best_done else 0

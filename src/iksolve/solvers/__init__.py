@@ -15,7 +15,7 @@ from .analytic import solve_analytic
 from .ccd import solve_ccd
 from .fabrik import solve_fabrik
 from .jacobian import METHODS as JACOBIAN_METHODS
-from .jacobian import goal_errors, solve_jacobian, within_tolerance
+from .jacobian import Plan, goal_errors, make_plan, solve_jacobian, solve_planned, within_tolerance
 from .options import Options, stiffness_of
 from .quasi_newton import solve_lbfgsb
 from .result import STATUSES, Result
@@ -58,6 +58,36 @@ def _start(model: Model, q0: Sequence[float] | np.ndarray | None) -> np.ndarray:
     if q0 is None:
         return model.rest_pose()
     return model.clamp_start(q0, "q0")
+
+
+_PLAIN_VALUES = (int, float, str, bool, type(None))
+_PLAN_CACHE_SIZE = 64
+
+
+def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Options, Plan | None]:
+    """Checked options, and the compiled plan for a Jacobian method, for the default DOF mask.
+
+    Remembered per model when every option value is a plain number, string or None (the
+    usual case), so a repeated solve skips the checks.
+    """
+    key = (method, *[(name, type(value), value) for name, value in options.items()])
+    try:
+        cached = model._plans.get(key)
+    except TypeError:  # an unhashable option value (an array): never remembered
+        cached = None
+    if cached is not None:
+        return cached  # type: ignore[return-value]
+    opts = Options.from_kwargs(options)
+    if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
+        raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
+    plan = None
+    if method in JACOBIAN_METHODS:
+        plan = make_plan(model, method, opts, 1.0 / stiffness_of(model, opts.stiffness))
+    if all(type(value) in _PLAIN_VALUES for value in options.values()):
+        if len(model._plans) >= _PLAN_CACHE_SIZE:
+            model._plans.clear()
+        model._plans[key] = (opts, plan)
+    return opts, plan
 
 
 def _scale(model: Model, active: np.ndarray | None, frozen: Iterable[str],
@@ -128,13 +158,14 @@ def solve(
         raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
     if method not in METHOD_NAMES:
         raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
-    opts = Options.from_kwargs(options)
-    if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
-        raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
+    opts, plan = _setup(model, method, options)
     goal_int, goal_flt = encode_goals(model, goals)
+    start = _start(model, q0)
+    default_mask = active is None and not frozen and base is None and not separate
+    if plan is not None and default_mask and opts.fallback is None and opts.camera is None:
+        return solve_planned(model, goal_int, goal_flt, start, plan)
     if opts.camera is not None:
         _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)
-    start = _start(model, q0)
     if separate:
         if base is None:
             raise InputError("separate=True needs base= (the root frame of every chain)")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,53 +69,92 @@ def within_tolerance(errors: np.ndarray, goal_flt: np.ndarray, options: Options)
     return True
 
 
+@dataclass(frozen=True)
+class Plan:
+    """What a compiled solve needs beyond the goals and the start: fixed per model and options.
+
+    Attributes:
+        method: one of `METHODS`.
+        options: the checked options.
+        scale: (nv,) column scale: 1/stiffness, 0 for DOFs the solve may not move.
+        free: number of DOFs the solve may move.
+        fparams, iparams: the kernel's parameter vectors (see `iksolve.kernels.solve`).
+        step_limits: (nv,) per-iteration clamp of each DOF.
+        history_rows: rows of history a solve may write (every step of every attempt).
+    """
+
+    method: str
+    options: Options
+    scale: np.ndarray
+    free: int
+    fparams: np.ndarray
+    iparams: np.ndarray
+    step_limits: np.ndarray
+    history_rows: int
+
+
+def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) -> Plan:
+    """The `Plan` of `method` on `model` with `options` and column `scale`."""
+    fparams, iparams = _parameters(model, options, method)
+    return Plan(method, options, scale, int(np.count_nonzero(scale)), fparams, iparams,
+                _step_limits(model, options),
+                (options.max_iterations + 1) * (options.restarts + 1))
+
+
 def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
                    method: str, options: Options, scale: np.ndarray) -> Result:
-    """Run the compiled loop for one of `METHODS`; see `iksolve.solve`.
+    """Run the compiled loop for one of `METHODS`; see `iksolve.solve`."""
+    return solve_planned(model, goal_int, goal_flt, q0, make_plan(model, method, options, scale))
+
+
+def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
+                  plan: Plan) -> Result:
+    """Run the compiled loop of `plan` from q0 (nq,) on encoded goals.
 
     Raises:
         InputError: `inverse` with a non-square system, or a model with custom joints.
     """
     if model.has_custom:
-        raise InputError(f"method {method!r}: models with custom joints are not compiled; "
+        raise InputError(f"method {plan.method!r}: models with custom joints are not compiled; "
                          "use method='lbfgsb'")
-    active = int(np.count_nonzero(scale))
-    if method == "inverse" and row_count(goal_int) != active:
+    if plan.method == "inverse" and row_count(goal_int) != plan.free:
         raise InputError(f"method 'inverse' needs a square system: {row_count(goal_int)} goal "
-                         f"rows vs {active} free DOFs; use 'pinv' or 'dls'")
-    q_out = q0.copy()
-    info = np.zeros(5, dtype=np.int64)
-    history = np.zeros(((options.max_iterations + 1) * (options.restarts + 1), 3))
+                         f"rows vs {plan.free} free DOFs; use 'pinv' or 'dls'")
     start = time.perf_counter()
-    if active == 0:  # nothing can move: the start is the answer
-        info[0] = 1  # local_minimum unless the goals already hold (see below)
-        return _result(model, goal_int, goal_flt, q_out, method, options, history[:0], info,
+    q_out = q0.copy()
+    info = np.zeros(6, dtype=np.int64)
+    errors = np.empty((goal_int.shape[0], 2))
+    if plan.free == 0:  # nothing can move: the start is the answer
+        errors = goal_errors(model, q_out, goal_int, goal_flt)
+        info[0] = 1  # local_minimum unless the goals already hold
+        info[5] = within_tolerance(errors, goal_flt, plan.options)
+        return _result(q_out, plan.method, np.zeros((0, 3)), info, errors,
                        time.perf_counter() - start)
-    fparams, iparams = _parameters(model, options, method)
+    history = np.empty((plan.history_rows, 3))
     lo, hi = model._sample_range
-    step_limits = _step_limits(model, options)
     ks.solve(q0, model._joint_int, model._origin, model._prim_int, model._prim_flt,
              model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
-             model._quat_v, model.lower, model.upper, lo, hi, model._rest, scale,
-             step_limits, goal_int, goal_flt, fparams, iparams, q_out,
-             history, info)
-    return _result(model, goal_int, goal_flt, q_out, method, options,
-                   history[:int(info[3])].copy(), info, time.perf_counter() - start)
+             model._quat_v, model.lower, model.upper, lo, hi, model._rest, plan.scale,
+             plan.step_limits, goal_int, goal_flt, plan.fparams, plan.iparams, q_out,
+             history, info, errors)
+    return _result(q_out, plan.method, history, info, errors, time.perf_counter() - start)
 
 
-def _result(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q: np.ndarray,
-            method: str, options: Options, history: np.ndarray, info: np.ndarray,
-            elapsed: float) -> Result:
-    """The `Result` at q, with success and errors measured there and an honest status."""
-    errors = goal_errors(model, q, goal_int, goal_flt)
-    success = within_tolerance(errors, goal_flt, options)
-    status = STATUSES[int(info[0])]
+def _result(q: np.ndarray, method: str, history: np.ndarray, info: np.ndarray,
+            errors: np.ndarray, elapsed: float) -> Result:
+    """The `Result` of a compiled solve: errors and success as measured at q, honest status.
+
+    `history` holds at least ``info[3]`` rows; `errors` (ng, 2) are the errors at q.
+    """
+    status_code, iterations, restarts, history_rows, singular, success = info.tolist()
+    status = STATUSES[status_code]
     if success:
         status = "converged"
     elif status == "converged":
         status = "local_minimum"
-    return Result(q=q, success=success, status=status, iterations=int(info[1]),
-                  position_error=float(max(errors[:, 0].max(), 0.0)),
-                  angle_error=float(max(errors[:, 1].max(), 0.0)),
-                  history=history, method=method, restarts=int(info[2]), time=elapsed,
-                  singular=bool(info[4]), goal_errors=errors)
+    per_goal = errors.tolist()
+    return Result(q=q, success=bool(success), status=status, iterations=iterations,
+                  position_error=max(0.0, *(row[0] for row in per_goal)),
+                  angle_error=max(0.0, *(row[1] for row in per_goal)),
+                  history=history[:history_rows].copy(), method=method, restarts=restarts,
+                  time=elapsed, singular=bool(singular), goal_errors=errors)

@@ -12,7 +12,7 @@ from ..errors import InputError
 from ..model import Model
 
 
-@dataclass
+@dataclass(frozen=True)
 class Options:
     """Options shared by every method (all per solve).
 
