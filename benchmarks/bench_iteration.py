@@ -58,15 +58,12 @@ def _fk_jacobian_loop(q, joint_int, origin, prim_int, prim_flt, col_int, col_mul
 
 
 @njit
-def _solve_loop(reps, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
-                scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-                step_limit, goal_int, goal_flt, fparams, iparams, q_out, history, info, errors):
-    """`reps` solves from q0; returns the total iteration count."""
+def _solve_loop(reps, args):
+    """`reps` solves with the argument tuple of `kernels.solve.solve`; the total iterations."""
     total = 0
+    info = args[-2]
     for _ in range(reps):
-        ks.solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
-                 scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-                 step_limit, goal_int, goal_flt, fparams, iparams, q_out, history, info, errors)
+        ks.solve(*args)
         total += info[1]
     return total
 
@@ -84,9 +81,10 @@ def _solve_args(model: ik.Model, goals: list[ik.Goal], method: str,
     history = np.zeros(((opts.max_iterations + 1) * (opts.restarts + 1), 3))
     return (q0, model._joint_int, model._origin, model._prim_int, model._prim_flt,
             model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
-            model._quat_v, model.lower, model.upper, lo, hi, model._rest, scale,
-            sj._step_limits(model, opts), goal_int, goal_flt, fparams, iparams, q0.copy(),
-            history, np.zeros(6, dtype=np.int64), np.empty((goal_int.shape[0], 2)))
+            model._quat_v, model.lower, model.upper, lo, hi, *model.restart_seeds(),
+            model._rest, scale, sj._step_limits(model, opts), goal_int, goal_flt, fparams,
+            iparams, q0.copy(), history, np.zeros(6, dtype=np.int64),
+            np.empty((goal_int.shape[0], 2)))
 
 
 def _min_time(fn, repeats: int) -> float:  # type: ignore[no-untyped-def]
@@ -114,13 +112,13 @@ def _time_solve(model: ik.Model, goals: list[ik.Goal], method: str, iterations: 
     """([us] per iteration, [us] start-up per call, iterations of the long solve)."""
     long_args = _solve_args(model, goals, method, iterations)
     short_args = _solve_args(model, goals, method, 1)
-    _solve_loop(1, *long_args)
+    _solve_loop(1, long_args)
     long_reps = max(1, 20000 // iterations)
     short_reps = 20000
-    n_long = _solve_loop(1, *long_args)
-    n_short = _solve_loop(1, *short_args)
-    t_long = _min_time(lambda: _solve_loop(long_reps, *long_args), repeats) / long_reps
-    t_short = _min_time(lambda: _solve_loop(short_reps, *short_args), repeats) / short_reps
+    n_long = _solve_loop(1, long_args)
+    n_short = _solve_loop(1, short_args)
+    t_long = _min_time(lambda: _solve_loop(long_reps, long_args), repeats) / long_reps
+    t_short = _min_time(lambda: _solve_loop(short_reps, short_args), repeats) / short_reps
     per_iteration = (t_long - t_short) / max(n_long - n_short, 1)
     startup = t_short - n_short * per_iteration
     return per_iteration * 1e6, startup * 1e6, n_long

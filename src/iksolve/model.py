@@ -19,6 +19,8 @@ from . import joints as jt
 from .errors import IKWarning, InputError, ModelError
 from .kernels import kinematics as kin
 
+RESTART_SEEDS = 512  # stored restart configurations per model and seed
+
 
 @dataclass(frozen=True)
 class Node:
@@ -187,6 +189,7 @@ class Model:
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # the start of a solve without q0
         self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
+        self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     # ----------------------------------------------------------------- flattening
     def _flatten(self) -> None:
@@ -471,6 +474,28 @@ class Model:
             quat = rng.normal(size=4)
             out[qi:qi + 4] = quat / np.linalg.norm(quat)
         return out
+
+    def restart_seeds(self, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Stored random configurations (K, nq) and their world frames (K, nj, 4, 4).
+
+        The restarts of the compiled solvers start from these, nearest to the goals first.
+        Drawn with `seed` and built once per seed (about 10 ms); K = `RESTART_SEEDS`, fewer
+        for figures of many frames (the table stays under about 8 MB). Models with custom
+        joints get an empty table.
+        """
+        table = self._seed_tables.get(seed)
+        if table is None:
+            most = 65536 // max(len(self.nodes), 1)
+            count = 0 if self.has_custom else max(16, min(RESTART_SEEDS, most))
+            rng = np.random.default_rng(seed)
+            configs = np.array([self.random_configuration(rng) for _ in range(count)])
+            world = np.array([self.fk_array(q) for q in configs])
+            table = (configs.reshape(count, self.config_size),
+                     world.reshape(count, len(self.nodes), 4, 4))
+            if len(self._seed_tables) >= 8:
+                self._seed_tables.clear()
+            self._seed_tables[seed] = table
+        return table
 
     @functools.cached_property
     def _sample_range(self) -> tuple[np.ndarray, np.ndarray]:

@@ -2,8 +2,10 @@
 
 Each row i solves the same goal kinds with its own goal floats ``goal_flts[i]`` and start
 ``q0s[i]`` through `iksolve.kernels.solve.solve` (seed ``seed + i``, so answers do not
-depend on thread scheduling). Per row, ``info[i]`` = status, iterations, restarts, and
-``errors[i]`` = largest position and angle error of the answer.
+depend on thread scheduling). ``model`` is the tuple of `solve`'s model arrays, from
+``joint_int`` to ``upper``; ``search`` the tuple ``(sample_lo, sample_hi, seed_q,
+seed_world, rest, scale, step_limit)``. Per row, ``info[i]`` = status, iterations, restarts,
+and ``errors[i]`` = largest position and angle error of the answer.
 """
 
 from __future__ import annotations
@@ -15,18 +17,21 @@ from .solve import I_SEED, solve
 
 
 @njit(cache=True)
-def _solve_row(i, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
-               scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-               step_limit, goal_int, goal_flts, fparams, iparams, q_out, info, errors):
+def _solve_row(i, q0, model, search, goal_int, goal_flts, fparams, iparams, q_out, info,
+               errors):
     """Solve row i from q0 into q_out[i]; fill info[i] and errors[i]."""
+    joint_int, origin, prim_int, prim_flt, col_int, col_mult = model[:6]
+    scalar_q, scalar_v, quat_q, quat_v, lower, upper = model[6:]
+    sample_lo, sample_hi, seed_q, seed_world, rest, scale, step_limit = search
     params = iparams.copy()
     params[I_SEED] = iparams[I_SEED] + i
     row_info = np.zeros(6, dtype=np.int64)
     no_history = np.empty((0, 3))
     per_goal = np.empty((goal_int.shape[0], 2))
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
-          quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale, step_limit,
-          goal_int, goal_flts[i], fparams, params, q_out[i], no_history, row_info, per_goal)
+          quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_world, rest, scale,
+          step_limit, goal_int, goal_flts[i], fparams, params, q_out[i], no_history,
+          row_info, per_goal)
     info[i, 0] = row_info[0]
     info[i, 1] = row_info[1]
     info[i, 2] = row_info[2]
@@ -35,26 +40,20 @@ def _solve_row(i, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, 
 
 
 @njit(cache=True, parallel=True)
-def solve_parallel(q0s, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
-                   scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-                   step_limit, goal_int, goal_flts, fparams, iparams, q_out, info, errors):
+def solve_parallel(q0s, model, search, goal_int, goal_flts, fparams, iparams, q_out, info,
+                   errors):
     """Every row independently, spread over all threads."""
     for i in prange(q0s.shape[0]):
-        _solve_row(i, q0s[i], joint_int, origin, prim_int, prim_flt, col_int, col_mult,
-                   scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi,
-                   rest, scale, step_limit, goal_int, goal_flts, fparams, iparams, q_out,
+        _solve_row(i, q0s[i], model, search, goal_int, goal_flts, fparams, iparams, q_out,
                    info, errors)
 
 
 @njit(cache=True)
-def solve_sequence(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q,
-                   scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, rest, scale,
-                   step_limit, goal_int, goal_flts, fparams, iparams, q_out, info, errors):
+def solve_sequence(q0, model, search, goal_int, goal_flts, fparams, iparams, q_out, info,
+                   errors):
     """Rows in order, each starting from the previous answer (a trajectory)."""
     start = q0.copy()
     for i in range(goal_flts.shape[0]):
-        _solve_row(i, start, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
-                   scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi,
-                   rest, scale, step_limit, goal_int, goal_flts, fparams, iparams, q_out,
+        _solve_row(i, start, model, search, goal_int, goal_flts, fparams, iparams, q_out,
                    info, errors)
         start[:] = q_out[i]

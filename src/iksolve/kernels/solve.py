@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from .clock import monotonic_seconds
-from .goals import DISTANCE, POSE, POSITION, evaluate_goals, goal_jacobian
+from .goals import DISTANCE, ORIENTATION, POSE, POSITION, evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
 from .steps import (
     CG,
@@ -53,9 +53,10 @@ _AT_LIMIT = 1e-12
 _fk = njit(cache=True, inline="always")(forward_kinematics.py_func)
 _evaluate = njit(cache=True, inline="always")(evaluate_goals.py_func)
 _goal_jacobian = njit(cache=True, inline="always")(goal_jacobian.py_func)
+_integrate = njit(cache=True, inline="always")(integrate.py_func)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: float) -> bool:
     """True when every goal's position and angle errors (ng, 2) are within tolerance.
 
@@ -68,7 +69,7 @@ def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: f
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _max_errors(errors: np.ndarray) -> tuple[float, float]:
     pos = 0.0
     ang = 0.0
@@ -114,7 +115,7 @@ def _row_blocks_into(goal_int: np.ndarray, rows: np.ndarray, out: np.ndarray) ->
         b += 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                      quat_q: np.ndarray) -> None:
     for i in range(q.shape[0]):
@@ -128,7 +129,7 @@ def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
             q[qi + k] /= norm
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
                       rows: np.ndarray, clamp: float, out: np.ndarray) -> None:
     """Out (m,) <- e with each goal's position part shortened to at most `clamp` (Buss)."""
@@ -159,7 +160,7 @@ def _keep_frozen(q: np.ndarray, q0: np.ndarray, scale: np.ndarray, scalar_q: np.
             q[quat_q[i]:quat_q[i] + 4] = q0[quat_q[i]:quat_q[i] + 4]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
           fparams: np.ndarray, iparams: np.ndarray, blocks: np.ndarray, gram: np.ndarray,
           small: np.ndarray, work: np.ndarray, out: np.ndarray) -> bool:
@@ -183,6 +184,36 @@ def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
     else:
         damped_step_into(jac, e, damping_sq, gram, small, work, out)
     return False
+
+
+@njit(cache=True)
+def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
+                    goal_flt: np.ndarray) -> np.ndarray:
+    """(K,) how far each stored configuration's frames are from the goals.
+
+    Per position or pose goal, the squared distance of its point to the target; per
+    orientation or pose goal, half the squared Frobenius distance of the rotations (about
+    the squared angle); each times the squared weight. Aim and distance goals add nothing.
+    """
+    out = np.zeros(seed_world.shape[0])
+    for k in range(seed_world.shape[0]):
+        total = 0.0
+        for g in range(goal_int.shape[0]):
+            kind, frame = goal_int[g, 0], goal_int[g, 1]
+            w2 = goal_flt[g, 18] ** 2
+            if kind == POSITION or kind == POSE:
+                for r in range(3):
+                    p = seed_world[k, frame, r, 3]
+                    for c in range(3):
+                        p += seed_world[k, frame, r, c] * goal_flt[g, c]
+                    total += w2 * (goal_flt[g, 3 + r] - p) ** 2
+            if kind == ORIENTATION or kind == POSE:
+                for r in range(3):
+                    for c in range(3):
+                        total += 0.5 * w2 * (goal_flt[g, 6 + 3 * r + c]
+                                             - seed_world[k, frame, r, c]) ** 2
+        out[k] = total
+    return out
 
 
 @njit(cache=True)
@@ -220,6 +251,8 @@ def solve(
     upper: np.ndarray,
     sample_lo: np.ndarray,
     sample_hi: np.ndarray,
+    seed_q: np.ndarray,
+    seed_world: np.ndarray,
     rest: np.ndarray,
     scale: np.ndarray,
     step_limit: np.ndarray,
@@ -238,6 +271,9 @@ def solve(
         scale: (nv,) column scale of each DOF: 1/stiffness, 0 for frozen DOFs.
         step_limit: (nv,) largest change of each DOF per iteration (the step clamp).
         sample_lo, sample_hi: (nq,) ranges for random restarts.
+        seed_q, seed_world: (K, nq) stored configurations and their world frames
+            (K, nj, 4, 4); restarts start from them, nearest to the goals first, and draw
+            random configurations once all K are used (K may be 0).
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
     t_start = monotonic_seconds()
@@ -289,6 +325,7 @@ def solve(
     small, at = _take(pool, at, (k,))
     work, at = _take(pool, at, (2 * m + 2 * nv,))
 
+    seed_gap = np.empty(0)
     best_cost = np.inf
     best_status = MAX_ITERATIONS
     best_done = False
@@ -305,11 +342,17 @@ def solve(
             if attempt == 1:
                 # seeded only when needed: seeding costs microseconds
                 np.random.seed(iparams[I_SEED])
-            for i in range(nq):
-                q[i] = np.random.uniform(sample_lo[i], sample_hi[i])
-            for qi in quat_q:
-                for c in range(4):
-                    q[qi + c] = np.random.normal()
+                seed_gap = _seed_distances(seed_world, goal_int, goal_flt)
+            if attempt <= seed_q.shape[0]:
+                nearest = np.argmin(seed_gap)
+                seed_gap[nearest] = np.inf
+                q[:] = seed_q[nearest]
+            else:
+                for i in range(nq):
+                    q[i] = np.random.uniform(sample_lo[i], sample_hi[i])
+                for qi in quat_q:
+                    for c in range(4):
+                        q[qi + c] = np.random.normal()
             _keep_frozen(q, q0, scale, scalar_q, scalar_v, quat_q, quat_v)
         _clamp_to_limits(q, lower, upper, quat_q)
         _fk(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
@@ -376,7 +419,7 @@ def solve(
                     beta = step_limit[v] / abs(dq[v])
             for v in range(nv):
                 dq[v] *= beta
-            integrate(q, dq, scalar_q, scalar_v, quat_q, quat_v, q_new)
+            _integrate(q, dq, scalar_q, scalar_v, quat_q, quat_v, q_new)
             _clamp_to_limits(q_new, lower, upper, quat_q)
             _fk(q_new, joint_int, origin, prim_int, prim_flt, no_custom,
                                no_custom, t_world, t_axis, t_point)

@@ -98,7 +98,7 @@ def transpose_step_into(jac: np.ndarray, e: np.ndarray, jg: np.ndarray,
         out[j] = alpha * out[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cholesky_solve_into(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
     """Solve a x = b for a symmetric positive definite a (k, k), writing x (k,) in place.
 
@@ -152,7 +152,7 @@ def damped_step(jac: np.ndarray, e: np.ndarray, damping_sq: float) -> np.ndarray
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.ndarray,
                      y: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
     """`damped_step` into out (n,), with work buffers a (k, k), y (k,), work (m + n,).

@@ -139,10 +139,12 @@ def solve_batch(
     info = np.zeros((len(arr), 3), dtype=np.int64)
     errors = np.zeros((len(arr), 2))
     scale = 1.0 / stiffness_of(model, opts.stiffness)
-    args = (model._joint_int, model._origin, model._prim_int, model._prim_flt, model._col_int,
-            model._col_mult, model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
-            model.lower, model.upper, lo, hi, model._rest, scale, _step_limits(model, opts),
-            goal_int, goal_flts, fparams, iparams, q_out, info, errors)
+    arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
+              model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
+              model._quat_v, model.lower, model.upper)
+    search = (lo, hi, *model.restart_seeds(opts.seed), model._rest, scale,
+              _step_limits(model, opts))
+    args = (arrays, search, goal_int, goal_flts, fparams, iparams, q_out, info, errors)
     if trajectory:
         kb.solve_sequence(starts[0], *args)
     else:

@@ -132,9 +132,11 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
                        time.perf_counter() - start)
     history = np.empty((plan.history_rows, 3))
     lo, hi = model._sample_range
+    seed_q, seed_world = model.restart_seeds(plan.options.seed)
     ks.solve(q0, model._joint_int, model._origin, model._prim_int, model._prim_flt,
              model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
-             model._quat_v, model.lower, model.upper, lo, hi, model._rest, plan.scale,
+             model._quat_v, model.lower, model.upper, lo, hi, seed_q, seed_world,
+             model._rest, plan.scale,
              plan.step_limits, goal_int, goal_flt, plan.fparams, plan.iparams, q_out,
              history, info, errors)
     return _result(q_out, plan.method, history, info, errors, time.perf_counter() - start)

@@ -21,8 +21,10 @@ class Options:
         angle_tolerance: angle tolerance [rad].
         max_iterations: steps per attempt.
         time_limit: wall-time budget of the whole solve [s] (None: unlimited).
-        restarts: random restarts after a failed attempt (seeded by `seed`).
-        seed: seed of the restarts.
+        restarts: restarts after a failed attempt. The compiled methods start them from
+            stored random configurations (`Model.restart_seeds`), those whose frames lie
+            nearest the goals first; the other families from random configurations.
+        seed: seed of the restart configurations.
         max_step: largest change of a rotational DOF per step [rad]; translational DOFs get
             ``max_step * model.characteristic_length``.
         rest_weight: gain of the pull toward the rest pose in the goals' null space: the
