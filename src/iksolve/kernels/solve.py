@@ -444,7 +444,7 @@ def solve(
                 errors, t_errors = t_errors, errors
                 stall = stall + 1 if progress <= fparams[F_PROGRESS] * cost else 0
                 cost = t_cost
-            else:
+            elif method != LM:  # lm's refused steps raise its damping; the cap below ends it
                 stall += 1
             if hist_len < history.shape[0]:
                 history[hist_len, 0] = cost

@@ -35,7 +35,8 @@ class Options:
             ``lambda^2 = min(damping^2, E + 1e-6 damping^2)`` with E = 0.5 |e|^2, so the
             damping fades near the goal; lm adapts lambda by step acceptance.
         min_progress: relative cost decrease below which a step counts as no progress.
-        stall_iterations: steps without progress before stopping at a local minimum.
+        stall_iterations: steps without progress before stopping at a local minimum (a step
+            lm refuses does not count: it raises the damping, and a damping above 1e10 stops).
         pinv_cut: singular values below ``pinv_cut * s_max`` are ignored by pinv.
         sdls_gamma: SDLS's largest joint change per step [rad].
         cg_iterations: conjugate-gradient iterations per step (None: number of DOFs).
@@ -60,11 +61,11 @@ class Options:
     time_limit: float | None = None
     restarts: int = 20
     seed: int = 0
-    max_step: float = 0.5
+    max_step: float = 0.75
     rest_weight: float = 0.0
     damping: float | None = None
     min_progress: float = 1e-6
-    stall_iterations: int = 5
+    stall_iterations: int = 3
     pinv_cut: float = 1e-4
     sdls_gamma: float = np.pi / 4
     cg_iterations: int | None = None
