@@ -274,6 +274,10 @@ def test_pixel_tolerance_on_a_camera_stops_early_and_keeps_the_screen_error():
     assert coarse.iterations < fine.iterations
     reached = ARM.fk(coarse.q)["flange"][:3, 3]
     assert np.linalg.norm(camera.project(reached) - camera.project(target)) <= 2.0
+    goal = ik.Position("flange", target)  # one goal alone: its arrays are shared
+    assert ik.solve(ARM, goal, restarts=0, camera=camera, pixel_tolerance=2.0).success
+    assert ik.solve(ARM, goal, restarts=0).iterations == fine.iterations  # not loosened
+    assert goal.kernel_arrays(ARM)[1][0, 20] == -1.0
     behind = ik.Camera(np.eye(4), focal=800.0)
     with pytest.raises(ik.InputError, match="behind the camera"):
         ik.solve(ARM, [ik.Position("flange", (0.3, 0.0, -0.5))], camera=behind)

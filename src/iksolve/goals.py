@@ -107,6 +107,20 @@ class Goal:
         other = -1 if self.other is None else model.frame_index(self.other, "other")
         return (self.kind, model.frame_index(self.effector), other), self._row
 
+    def kernel_arrays(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
+        """This goal alone as kernel arrays (1, 3) and (1, GOAL_FLOATS), kept for `model`.
+
+        The arrays are shared by every solve of this goal on `model`: read them, never
+        write into them.
+        """
+        kept = self.__dict__.get("_kernel_arrays")
+        if kept is not None and kept[0] is model:
+            return kept[1], kept[2]
+        ints, floats = self.encode(model)
+        arrays = np.array([ints], dtype=np.int64), floats[None].copy()
+        self.__dict__["_kernel_arrays"] = (model, *arrays)
+        return arrays
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.effector!r}, weight={self.weight})"
 
@@ -196,14 +210,16 @@ class Distance(Goal):
 
 
 def encode_goals(model: Model, goals: Goal | Sequence[Goal]) -> tuple[np.ndarray, np.ndarray]:
-    """Stack goals into new kernel arrays: ints (ng, 3) and floats (ng, GOAL_FLOATS).
+    """Stack goals into kernel arrays: ints (ng, 3) and floats (ng, GOAL_FLOATS).
+
+    New arrays for a list; for one goal (not in a list) its shared `Goal.kernel_arrays`,
+    which callers must not write into.
 
     Raises:
         InputError: no goals, a non-goal in the list, or an unknown effector.
     """
     if isinstance(goals, Goal):
-        ints, floats = goals.encode(model)
-        return np.array([ints], dtype=np.int64), floats[None].copy()
+        return goals.kernel_arrays(model)
     items = list(goals)
     if not items:
         raise InputError("goals must contain at least one goal")

@@ -298,6 +298,9 @@ class Model:
 
     def frame_index(self, name: str | int, argument: str = "effector") -> int:
         """Index of a frame by name (or a valid index); InputError naming `argument`."""
+        index = self._index.get(name) if type(name) is str else None
+        if index is not None:
+            return index
         if isinstance(name, int | np.integer) and not isinstance(name, bool):
             if 0 <= int(name) < len(self.nodes):
                 return int(name)

@@ -102,7 +102,8 @@ def transpose_step_into(jac: np.ndarray, e: np.ndarray, jg: np.ndarray,
 def cholesky_solve_into(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
     """Solve a x = b for a symmetric positive definite a (k, k), writing x (k,) in place.
 
-    a is overwritten by its Cholesky factor. Returns False (x unusable) when a pivot falls
+    a is overwritten by its Cholesky factor L, with 1 / L[j, j] on the diagonal (one
+    division per pivot; the rest multiply). Returns False (x unusable) when a pivot falls
     below 1e-13 of the largest diagonal entry: a is singular to working precision.
     """
     k = a.shape[0]
@@ -116,25 +117,25 @@ def cholesky_solve_into(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
             d -= a[j, p] * a[j, p]
         if not d > floor:  # also catches NaN
             return False
-        d = np.sqrt(d)
-        a[j, j] = d
+        inverse = 1.0 / np.sqrt(d)
+        a[j, j] = inverse
         for i in range(j + 1, k):
             v = a[i, j]
             for p in range(j):
                 v -= a[i, p] * a[j, p]
-            a[i, j] = v / d
+            a[i, j] = v * inverse
     for i in range(k):
         x[i] = b[i]
     for i in range(k):  # forward: L y = b
         v = x[i]
         for p in range(i):
             v -= a[i, p] * x[p]
-        x[i] = v / a[i, i]
+        x[i] = v * a[i, i]
     for i in range(k - 1, -1, -1):  # back: L^T x = y
         v = x[i]
         for p in range(i + 1, k):
             v -= a[p, i] * x[p]
-        x[i] = v / a[i, i]
+        x[i] = v * a[i, i]
     return True
 
 

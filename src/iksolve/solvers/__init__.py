@@ -165,6 +165,7 @@ def solve(
     if plan is not None and default_mask and opts.fallback is None and opts.camera is None:
         return solve_planned(model, goal_int, goal_flt, start, plan)
     if opts.camera is not None:
+        goal_flt = goal_flt.copy()  # (a single goal's arrays are shared)
         _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)
     if separate:
         if base is None:

@@ -155,8 +155,11 @@ def _result(q: np.ndarray, method: str, history: np.ndarray, info: np.ndarray,
     elif status == "converged":
         status = "local_minimum"
     per_goal = errors.tolist()
+    if len(per_goal) == 1:
+        position, angle = per_goal[0]
+    else:
+        position, angle = max(row[0] for row in per_goal), max(row[1] for row in per_goal)
     return Result(q=q, success=bool(success), status=status, iterations=iterations,
-                  position_error=max(0.0, *(row[0] for row in per_goal)),
-                  angle_error=max(0.0, *(row[1] for row in per_goal)),
+                  position_error=max(position, 0.0), angle_error=max(angle, 0.0),
                   history=history[:history_rows].copy(), method=method, restarts=restarts,
                   time=elapsed, singular=bool(singular), goal_errors=errors)
