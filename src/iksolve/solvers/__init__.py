@@ -67,8 +67,9 @@ _PLAN_CACHE_SIZE = 64
 def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Options, Plan | None]:
     """Checked options, and the compiled plan for a Jacobian method, for the default DOF mask.
 
-    Remembered per model when every option value is a plain number, string or None (the
-    usual case), so a repeated solve skips the checks.
+    Raises InputError for an unknown method or a bad option. Remembered per model when
+    every option value is a plain number, string or None (the usual case), so a repeated
+    solve skips the checks.
     """
     key = (method, *[(name, type(value), value) for name, value in options.items()])
     try:
@@ -77,6 +78,8 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
         cached = None
     if cached is not None:
         return cached  # type: ignore[return-value]
+    if method not in METHOD_NAMES:
+        raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
     opts = Options.from_kwargs(options)
     if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
         raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
@@ -156,14 +159,14 @@ def solve(
     """
     if not isinstance(model, Model):
         raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
-    if method not in METHOD_NAMES:
-        raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
     opts, plan = _setup(model, method, options)
     goal_int, goal_flt = encode_goals(model, goals)
+    if (plan is not None and plan.direct and active is None and base is None and not frozen
+            and not separate):
+        return solve_planned(model, goal_int, goal_flt,
+                             model._rest_start if q0 is None else model.clamp_start(q0, "q0"),
+                             plan)
     start = _start(model, q0)
-    default_mask = active is None and not frozen and base is None and not separate
-    if plan is not None and default_mask and opts.fallback is None and opts.camera is None:
-        return solve_planned(model, goal_int, goal_flt, start, plan)
     if opts.camera is not None:
         goal_flt = goal_flt.copy()  # (a single goal's arrays are shared)
         _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)

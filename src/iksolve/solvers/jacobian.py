@@ -76,28 +76,40 @@ class Plan:
     Attributes:
         method: one of `METHODS`.
         options: the checked options.
-        scale: (nv,) column scale: 1/stiffness, 0 for DOFs the solve may not move.
-        free: number of DOFs the solve may move.
-        fparams, iparams: the kernel's parameter vectors (see `iksolve.kernels.solve`).
-        step_limits: (nv,) per-iteration clamp of each DOF.
+        free: number of DOFs the solve may move (scale > 0).
+        direct: True when `iksolve.solve` may run the plan as it is (no fallback, no camera).
+        model_args: the kernel's arguments from ``joint_int`` to ``step_limit`` (model
+            arrays, restart ranges and seeds, rest pose, column scale, step clamp).
+        params: the kernel's ``(fparams, iparams)``.
         history_rows: rows of history a solve may write (every step of every attempt).
     """
 
     method: str
     options: Options
-    scale: np.ndarray
     free: int
-    fparams: np.ndarray
-    iparams: np.ndarray
-    step_limits: np.ndarray
+    direct: bool
+    model_args: tuple[np.ndarray, ...]
+    params: tuple[np.ndarray, np.ndarray]
     history_rows: int
 
 
 def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) -> Plan:
-    """The `Plan` of `method` on `model` with `options` and column `scale`."""
-    fparams, iparams = _parameters(model, options, method)
-    return Plan(method, options, scale, int(np.count_nonzero(scale)), fparams, iparams,
-                _step_limits(model, options),
+    """The `Plan` of `method` on `model` with `options` and column `scale` (nv,).
+
+    Raises:
+        InputError: a model with custom joints (not compiled).
+    """
+    if model.has_custom:
+        raise InputError(f"method {method!r}: models with custom joints are not compiled; "
+                         "use method='lbfgsb'")
+    model_args = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
+                  model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
+                  model._quat_q, model._quat_v, model.lower, model.upper,
+                  *model._sample_range, *model.restart_seeds(options.seed), model._rest,
+                  scale, _step_limits(model, options))
+    return Plan(method, options, int(np.count_nonzero(scale)),
+                options.fallback is None and options.camera is None, model_args,
+                _parameters(model, options, method),
                 (options.max_iterations + 1) * (options.restarts + 1))
 
 
@@ -109,36 +121,27 @@ def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
 
 def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
                   plan: Plan) -> Result:
-    """Run the compiled loop of `plan` from q0 (nq,) on encoded goals.
+    """Run the compiled loop of `plan` from q0 (nq,) on encoded goals; q0 is not changed.
 
     Raises:
-        InputError: `inverse` with a non-square system, or a model with custom joints.
+        InputError: `inverse` with a non-square system.
     """
-    if model.has_custom:
-        raise InputError(f"method {plan.method!r}: models with custom joints are not compiled; "
-                         "use method='lbfgsb'")
     if plan.method == "inverse" and row_count(goal_int) != plan.free:
         raise InputError(f"method 'inverse' needs a square system: {row_count(goal_int)} goal "
                          f"rows vs {plan.free} free DOFs; use 'pinv' or 'dls'")
     start = time.perf_counter()
     q_out = q0.copy()
     info = np.zeros(6, dtype=np.int64)
-    errors = np.empty((goal_int.shape[0], 2))
     if plan.free == 0:  # nothing can move: the start is the answer
         errors = goal_errors(model, q_out, goal_int, goal_flt)
         info[0] = 1  # local_minimum unless the goals already hold
         info[5] = within_tolerance(errors, goal_flt, plan.options)
         return _result(q_out, plan.method, np.zeros((0, 3)), info, errors,
                        time.perf_counter() - start)
+    errors = np.empty((goal_int.shape[0], 2))
     history = np.empty((plan.history_rows, 3))
-    lo, hi = model._sample_range
-    seed_q, seed_world = model.restart_seeds(plan.options.seed)
-    ks.solve(q0, model._joint_int, model._origin, model._prim_int, model._prim_flt,
-             model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
-             model._quat_v, model.lower, model.upper, lo, hi, seed_q, seed_world,
-             model._rest, plan.scale,
-             plan.step_limits, goal_int, goal_flt, plan.fparams, plan.iparams, q_out,
-             history, info, errors)
+    ks.solve(q0, *plan.model_args, goal_int, goal_flt, *plan.params, q_out, history, info,
+             errors)
     return _result(q_out, plan.method, history, info, errors, time.perf_counter() - start)
 
 
