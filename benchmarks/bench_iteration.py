@@ -72,7 +72,7 @@ def _solve_args(model: ik.Model, goals: list[ik.Goal], method: str,
                 iterations: int) -> tuple:
     """The arguments of `kernels.solve.solve`, built as `solve_jacobian` builds them."""
     opts = Options.from_kwargs(dict(max_iterations=iterations, restarts=0,
-                                    stall_iterations=10**9, min_progress=1e-300))
+                                    stall_iterations=10**9, min_progress=1e-300), method)
     goal_int, goal_flt = encode_goals(model, goals)
     scale = 1.0 / stiffness_of(model, opts.stiffness)
     fparams, iparams = sj._parameters(model, opts, method)

@@ -112,7 +112,8 @@ def run(method, model, goals, q0=None, scale=None, **options):
     goal_int, goal_flt = encode_goals(model, goals)
     start = model.rest_pose() if q0 is None else q0
     scale = np.ones(model.dof_count) if scale is None else scale
-    return SOLVERS[method](model, goal_int, goal_flt, start, Options(**options), scale)
+    return SOLVERS[method](model, goal_int, goal_flt, start,
+                           Options.from_kwargs(options, method), scale)
 
 
 def measured_errors(model, goals, q):

@@ -115,7 +115,7 @@ def compare_methods(model: Model, goals: Sequence[Goal],
     Raises:
         InputError: bad goals or options (they would fail every method alike).
     """
-    Options.from_kwargs(options)
+    Options.from_kwargs(options, "dls")  # (the checks do not depend on the method)
     encode_goals(model, list(goals))
     results: dict[str, Result | str] = {}
     for method in methods:

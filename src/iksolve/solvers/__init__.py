@@ -80,7 +80,7 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
         return cached  # type: ignore[return-value]
     if method not in METHOD_NAMES:
         raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
-    opts = Options.from_kwargs(options)
+    opts = Options.from_kwargs(options, method)
     if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
         raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
     plan = None

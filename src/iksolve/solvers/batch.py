@@ -118,7 +118,7 @@ def solve_batch(
         raise InputError("solve_batch: models with custom joints are not compiled")
     if model.dof_count == 0:
         raise InputError(f"solve_batch: model {model.name!r} has no DOFs to solve for")
-    opts = Options.from_kwargs(options)
+    opts = Options.from_kwargs(options, method)
     arr, poses = _targets(targets)
     first = Pose(effector, arr[0], point=point) if poses else Position(effector, arr[0],
                                                                        point=point)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -19,7 +19,9 @@ class Options:
     Attributes:
         tolerance: position tolerance [model units].
         angle_tolerance: angle tolerance [rad].
-        max_iterations: steps per attempt.
+        max_iterations: steps per attempt; None: 30 for the fast-converging compiled methods
+            (dls, lm, pinv, inverse, cg: short attempts and more restarts beat long ones),
+            50 for the others (sdls, transpose, ccd, fabrik, lbfgsb, analytic).
         time_limit: wall-time budget of the whole solve [s] (None: unlimited).
         restarts: restarts after a failed attempt. The compiled methods start them from
             stored random configurations (`Model.restart_seeds`), those whose frames lie
@@ -57,7 +59,7 @@ class Options:
 
     tolerance: float = 1e-4
     angle_tolerance: float = 1e-3
-    max_iterations: int = 50
+    max_iterations: int | None = None
     time_limit: float | None = None
     restarts: int = 20
     seed: int = 0
@@ -77,13 +79,15 @@ class Options:
     pole: np.ndarray | None = None
 
     @classmethod
-    def from_kwargs(cls, options: dict[str, object]) -> Options:
-        """Options from keyword arguments; InputError naming an unknown or bad option."""
+    def from_kwargs(cls, options: dict[str, object], method: str) -> Options:
+        """Options for `method` from keyword arguments; InputError naming a bad option."""
         names = _OPTION_NAMES
         unknown = sorted(set(options) - names)
         if unknown:
             raise InputError(f"unknown solve option(s) {unknown}; known: {sorted(names)}")
         out = cls(**options)  # type: ignore[arg-type]
+        if out.max_iterations is None:
+            out = replace(out, max_iterations=30 if method in _FAST_METHODS else 50)
         out.check()
         return out
 
@@ -148,3 +152,4 @@ def stiffness_of(model: Model, choice: str | np.ndarray) -> np.ndarray:
 
 
 _OPTION_NAMES = frozenset(f.name for f in fields(Options))
+_FAST_METHODS = frozenset(("dls", "lm", "pinv", "inverse", "cg"))
