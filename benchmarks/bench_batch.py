@@ -18,6 +18,7 @@ import importlib.metadata
 import os
 import platform
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -52,10 +53,10 @@ def _path_poses(model: ik.Model, effector: str, count: int, rng: np.random.Gener
     return np.stack([model.fk(q)[effector] for q in path])
 
 
-def _best_rate(call, count: int, repeats: int) -> tuple[float, ik.BatchResult]:  # noqa: ANN001
-    """Best goals/s of `repeats` calls, and the last result."""
-    call()  # warm-up: compile, restart table
-    best, result = 0.0, None
+def _best_rate(call: Callable[[], ik.BatchResult], count: int,
+               repeats: int) -> tuple[float, ik.BatchResult]:
+    """Best goals/s of `repeats` calls after a warm-up one (compile, restart table)."""
+    best, result = 0.0, call()
     for _ in range(repeats):
         start = time.perf_counter()
         result = call()
