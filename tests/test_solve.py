@@ -400,3 +400,6 @@ def test_restarts_start_from_the_stored_configuration_nearest_the_goal():
     np.testing.assert_array_equal(result.q, configs[7])
     other, _ = ARM.restart_seeds(1)
     assert not np.array_equal(other, configs)  # the seed option draws another table
+    # never the configurations users draw with the same seed (goals would be found for free)
+    drawn = ARM.random_configuration(np.random.default_rng(0))
+    assert np.abs(configs - drawn).max(axis=1).min() > 1e-3

@@ -20,6 +20,7 @@ from .errors import IKWarning, InputError, ModelError
 from .kernels import kinematics as kin
 
 RESTART_SEEDS = 512  # stored restart configurations per model and seed
+_SEED_STREAM = 0x5EED  # second word of the restart tables' seed
 
 
 @dataclass(frozen=True)
@@ -482,7 +483,8 @@ class Model:
         """Stored random configurations (K, nq) and their world frames (K, nj, 4, 4).
 
         The restarts of the compiled solvers start from these, nearest to the goals first.
-        Drawn with `seed` and built once per seed (about 10 ms); K = `RESTART_SEEDS`, fewer
+        Drawn from ``default_rng([seed, 0x5EED])`` (not the stream of ``default_rng(seed)``)
+        and built once per seed (about 10 ms); K = `RESTART_SEEDS`, fewer
         for figures of many frames (the table stays under about 8 MB). Models with custom
         joints get an empty table.
         """
@@ -490,7 +492,9 @@ class Model:
         if table is None:
             most = 65536 // max(len(self.nodes), 1)
             count = 0 if self.has_custom else max(16, min(RESTART_SEEDS, most))
-            rng = np.random.default_rng(seed)
+            # a stream of its own: never the configurations of default_rng(seed), with which
+            # users (and benchmarks) draw their goals
+            rng = np.random.default_rng([seed, _SEED_STREAM])
             configs = np.array([self.random_configuration(rng) for _ in range(count)])
             world = np.array([self.fk_array(q) for q in configs])
             table = (configs.reshape(count, self.config_size),

@@ -359,6 +359,9 @@ def solve(
                            world, col_axis, col_point)
         _evaluate(world, goal_int, goal_flt, rows, e, errors)
         cost = 0.5 * dot(e, e)
+        if attempt == 0:  # the start is the answer until a better one is found
+            q_out[:] = q
+            errors_out[:] = errors
         damping_sq = fparams[F_DAMPING] ** 2
         status = MAX_ITERATIONS
         stall = 0
