@@ -26,7 +26,7 @@ Run (peers are not dependencies of iksolve; they live in a separate venv, see
 ``benchmarks/requirements-peers.txt``)::
 
     /work/peers-venv/bin/python benchmarks/bench_peers.py [--goals N] [--robots panda,ur5,...]
-        [--slow-goals M] [--batch-repeats R] [--seed S]
+        [--slow-goals M] [--batch-repeats R] [--seed S] [--only iksolve]
 
 Threads: the script re-runs itself with ``OPENBLAS_NUM_THREADS=1`` unless that is already
 set (the single-solve solvers run on one core); iksolve's ``solve_batch`` uses its Numba
@@ -482,6 +482,9 @@ def bench_robot(chain: Chain, args: argparse.Namespace, threads: int) -> list[st
         build(lambda: iksolve_batch(chain), "iksolve solve_batch", notes),
         build(lambda: pk_batch(chain, threads, args.seed), "pytorch-kinematics", notes),
     ) if b is not None]
+    if args.only:
+        singles = [s for s in singles if s.name.startswith(args.only)]
+        batches = [b for b in batches if b.name.startswith(args.only)]
     slow_count = min(args.slow_goals or args.goals, args.goals)
     for index, T in enumerate(goals):
         for solver in singles:
@@ -579,6 +582,9 @@ def main() -> None:
     parser.add_argument("--batch-repeats", type=int, default=5,
                         help="timed calls of each batched solver (median reported)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--only", default="",
+                        help="run only the solvers whose name starts with this (e.g. iksolve: "
+                             "its times alone, without the peers in between)")
     parser.add_argument("--robots-dir", type=Path, default=robots_dir(),
                         help="example-robot-data's robots folder")
     args = parser.parse_args()
