@@ -92,34 +92,34 @@ class Goal:
             raise InputError(f"effector must be a frame name, got {effector!r}")
         point_arr = _ZERO3 if point is None else _finite(point, (3,), "point")
         weight = _positive_weight(weight)
-        row = np.array([*point_arr.tolist(), *goal_point, *rotation, *goal_axis, weight,
-                        goal_distance, -1.0])
-        row.flags.writeable = False
+        rows = np.array([[*point_arr.tolist(), *goal_point, *rotation, *goal_axis, weight,
+                          goal_distance, -1.0]])  # (1, GOAL_FLOATS), never written
         self.__dict__.update(effector=effector, weight=weight, point=point_arr, **attributes,
-                             _row=row)
+                             _rows=rows, _row=rows[0])
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"{type(self).__name__} goals are immutable; make a new one "
                              f"instead of setting {name!r}")
 
     def encode(self, model: Model) -> tuple[tuple[int, int, int], np.ndarray]:
-        """Integer row (kind, frame, other frame) and read-only float row for the kernels."""
+        """Integer row (kind, frame, other frame) and float row (GOAL_FLOATS,) for the kernels.
+
+        The float row is the goal's own: read it, never write into it.
+        """
         other = -1 if self.other is None else model.frame_index(self.other, "other")
         return (self.kind, model.frame_index(self.effector), other), self._row
 
     def kernel_arrays(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
-        """This goal alone as kernel arrays (1, 3) and (1, GOAL_FLOATS), kept for `model`.
+        """This goal alone as kernel arrays (1, 3) and (1, GOAL_FLOATS), without copies.
 
-        The arrays are shared by every solve of this goal on `model`: read them, never
-        write into them.
+        Both are shared (the integer row by every goal of its kind and frames on `model`):
+        read them, never write into them.
         """
-        kept = self.__dict__.get("_kernel_arrays")
-        if kept is not None and kept[0] is model:
-            return kept[1], kept[2]
-        ints, floats = self.encode(model)
-        arrays = np.array([ints], dtype=np.int64), floats[None].copy()
-        self.__dict__["_kernel_arrays"] = (model, *arrays)
-        return arrays
+        key, _ = self.encode(model)
+        ints = model._goal_ints.get(key)
+        if ints is None:
+            ints = model._goal_ints[key] = np.array([key], dtype=np.int64)
+        return ints, self._rows
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.effector!r}, weight={self.weight})"

@@ -191,6 +191,7 @@ class Model:
         self._rest_start = self.clamp(self._rest)  # the start of a solve without q0
         self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
         self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._goal_ints: dict[tuple[int, int, int], np.ndarray] = {}  # (1, 3) per goal kind
 
     # ----------------------------------------------------------------- flattening
     def _flatten(self) -> None:
