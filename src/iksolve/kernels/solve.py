@@ -70,6 +70,15 @@ def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: f
 
 
 @njit(cache=True, inline="always")
+def _all_finite(x: np.ndarray) -> bool:
+    """True when no entry of x (n,) is NaN or infinite (no temporary array)."""
+    for i in range(x.shape[0]):
+        if not np.isfinite(x[i]):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
 def _max_errors(errors: np.ndarray) -> tuple[float, float]:
     pos = 0.0
     ang = 0.0
@@ -277,6 +286,7 @@ def solve(
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
     t_start = monotonic_seconds()
+    timed = fparams[F_TIME] < np.inf  # (no clock reads per step without a time limit)
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
     ng = goal_int.shape[0]
     method = iparams[I_METHOD]
@@ -373,7 +383,7 @@ def solve(
             if converged(errors, goal_flt, tol, angle_tol):
                 status = CONVERGED
                 break
-            if monotonic_seconds() - t_start > fparams[F_TIME]:
+            if timed and monotonic_seconds() - t_start > fparams[F_TIME]:
                 status = TIME_LIMIT
                 out_of_time = True
                 break
@@ -413,7 +423,7 @@ def solve(
                         newly = True
                 if not newly:
                     break
-            if not np.isfinite(dq).all():  # a numerically failed step is never taken
+            if not _all_finite(dq):  # a numerically failed step is never taken
                 status = LOCAL_MINIMUM
                 break
             beta = 1.0
