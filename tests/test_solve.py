@@ -403,3 +403,13 @@ def test_restarts_start_from_the_stored_configuration_nearest_the_goal():
     # never the configurations users draw with the same seed (goals would be found for free)
     drawn = ARM.random_configuration(np.random.default_rng(0))
     assert np.abs(configs - drawn).max(axis=1).min() > 1e-3
+
+
+def test_the_short_path_and_the_general_path_give_the_same_answer():
+    goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(12))["flange"])
+    short = ik.solve(ARM, goal, tolerance=1e-5)
+    general = ik.solve(ARM, goal, tolerance=1e-5, active=np.ones(ARM.dof_count, dtype=bool))
+    np.testing.assert_array_equal(short.q, general.q)
+    assert (short.iterations, short.status, short.success) == (
+        general.iterations, general.status, general.success)
+    np.testing.assert_array_equal(short.history, general.history)
