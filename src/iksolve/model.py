@@ -485,7 +485,7 @@ class Model:
 
         The restarts of the compiled solvers start from these, nearest to the goals first.
         Drawn from ``default_rng([seed, 0x5EED])`` (not the stream of ``default_rng(seed)``)
-        and built once per seed (about 10 ms); K = `RESTART_SEEDS`, fewer
+        and built once per seed (about 25 ms for 512); K = `RESTART_SEEDS`, fewer
         for figures of many frames (the table stays under about 8 MB). Models with custom
         joints get an empty table.
         """
