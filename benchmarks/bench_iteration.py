@@ -70,20 +70,14 @@ def _solve_loop(reps, args):
 
 def _solve_args(model: ik.Model, goals: list[ik.Goal], method: str,
                 iterations: int) -> tuple:
-    """The arguments of `kernels.solve.solve`, built as `solve_jacobian` builds them."""
+    """The arguments of `kernels.solve.solve`, from the `Plan` that `ik.solve` runs."""
     opts = Options.from_kwargs(dict(max_iterations=iterations, restarts=0,
                                     stall_iterations=10**9, min_progress=1e-300), method)
     goal_int, goal_flt = encode_goals(model, goals)
-    scale = 1.0 / stiffness_of(model, opts.stiffness)
-    fparams, iparams = sj._parameters(model, opts, method)
-    lo, hi = model._sample_range
+    plan = sj.make_plan(model, method, opts, 1.0 / stiffness_of(model, opts.stiffness))
     q0 = model.rest_pose()
-    history = np.zeros(((opts.max_iterations + 1) * (opts.restarts + 1), 3))
-    return (q0, model._joint_int, model._origin, model._prim_int, model._prim_flt,
-            model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
-            model._quat_v, model.lower, model.upper, lo, hi, *model.restart_seeds(),
-            model._rest, scale, sj._step_limits(model, opts), goal_int, goal_flt, fparams,
-            iparams, q0.copy(), history, np.zeros(6, dtype=np.int64),
+    return (q0, *plan.model_arrays, *plan.search, goal_int, goal_flt, *plan.params, q0.copy(),
+            np.zeros((plan.history_rows, 3)), np.zeros(6, dtype=np.int64),
             np.empty((goal_int.shape[0], 2)))
 
 

@@ -188,7 +188,7 @@ class Model:
         self.joint_names = tuple(names)
         self._index = {n: i for i, n in enumerate(names)}
         self._flatten()
-        self._rest_start = self.clamp(self._rest)  # the start of a solve without q0
+        self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
         self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
         self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._goal_ints: dict[tuple[int, int, int], np.ndarray] = {}  # (1, 3) per goal kind

@@ -4,8 +4,9 @@ Each row i solves the same goal kinds with its own goal floats ``goal_flts[i]`` 
 ``q0s[i]`` through `iksolve.kernels.solve.solve` (seed ``seed + i``, so answers do not
 depend on thread scheduling). ``model`` is the tuple of `solve`'s model arrays, from
 ``joint_int`` to ``upper``; ``search`` the tuple ``(sample_lo, sample_hi, seed_q,
-seed_world, rest, scale, step_limit)``. Per row, ``info[i]`` = status, iterations, restarts,
-and ``errors[i]`` = largest position and angle error of the answer.
+seed_world, rest, scale, step_limit)``. Per row, ``info[i]`` = status, iterations, restarts
+and 1 when the answer meets the tolerances, and ``errors[i]`` = largest position and angle
+error of the answer.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ def _solve_row(i, q0, model, search, goal_int, goal_flts, fparams, iparams, q_ou
     info[i, 0] = row_info[0]
     info[i, 1] = row_info[1]
     info[i, 2] = row_info[2]
+    info[i, 3] = row_info[5]
     errors[i, 0] = max(0.0, per_goal[:, 0].max())
     errors[i, 1] = max(0.0, per_goal[:, 1].max())
 

@@ -11,7 +11,7 @@ from ..errors import InputError
 from ..goals import Pose, Position, encode_goals
 from ..kernels import batch as kb
 from ..model import Model
-from .jacobian import METHODS, _parameters, _step_limits
+from .jacobian import METHODS, make_plan
 from .options import Options, stiffness_of
 from .result import STATUSES
 
@@ -132,24 +132,18 @@ def solve_batch(
         goal_flts[:, 0, 3:6] = arr
     if method == "inverse" and goal_int.shape[0] * (6 if poses else 3) != model.dof_count:
         raise InputError("method 'inverse' needs as many goal rows as DOFs")
-    fparams, iparams = _parameters(model, opts, method)
-    lo, hi = model._sample_range
+    plan = make_plan(model, method, opts, 1.0 / stiffness_of(model, opts.stiffness))
     starts = _starts(model, q0, len(arr))
     q_out = starts.copy()
-    info = np.zeros((len(arr), 3), dtype=np.int64)
+    info = np.zeros((len(arr), 4), dtype=np.int64)
     errors = np.zeros((len(arr), 2))
-    scale = 1.0 / stiffness_of(model, opts.stiffness)
-    arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
-              model._col_int, model._col_mult, model._scalar_q, model._scalar_v, model._quat_q,
-              model._quat_v, model.lower, model.upper)
-    search = (lo, hi, *model.restart_seeds(opts.seed), model._rest, scale,
-              _step_limits(model, opts))
-    args = (arrays, search, goal_int, goal_flts, fparams, iparams, q_out, info, errors)
+    args = (plan.model_arrays, plan.search, goal_int, goal_flts, *plan.params, q_out, info,
+            errors)
     if trajectory:
         kb.solve_sequence(starts[0], *args)
     else:
         kb.solve_parallel(starts, *args)
-    success = (errors[:, 0] <= opts.tolerance) & (errors[:, 1] <= opts.angle_tolerance)
+    success = info[:, 3] == 1
     status = np.array(STATUSES)[info[:, 0]]
     status[success] = "converged"
     status[~success & (status == "converged")] = "local_minimum"

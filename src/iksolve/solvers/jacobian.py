@@ -78,8 +78,9 @@ class Plan:
         options: the checked options.
         free: number of DOFs the solve may move (scale > 0).
         direct: True when `iksolve.solve` may run the plan as it is (no fallback, no camera).
-        model_args: the kernel's arguments from ``joint_int`` to ``step_limit`` (model
-            arrays, restart ranges and seeds, rest pose, column scale, step clamp).
+        model_arrays: the kernel's model arguments, ``joint_int`` to ``upper``.
+        search: the kernel's arguments ``sample_lo`` to ``step_limit`` (restart ranges and
+            seeds, rest pose, column scale, step clamp).
         params: the kernel's ``(fparams, iparams)``.
         history_rows: rows of history a solve may write (every step of every attempt).
     """
@@ -88,7 +89,8 @@ class Plan:
     options: Options
     free: int
     direct: bool
-    model_args: tuple[np.ndarray, ...]
+    model_arrays: tuple[np.ndarray, ...]
+    search: tuple[np.ndarray, ...]
     params: tuple[np.ndarray, np.ndarray]
     history_rows: int
 
@@ -102,13 +104,13 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     if model.has_custom:
         raise InputError(f"method {method!r}: models with custom joints are not compiled; "
                          "use method='lbfgsb'")
-    model_args = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
-                  model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
-                  model._quat_q, model._quat_v, model.lower, model.upper,
-                  *model._sample_range, *model.restart_seeds(options.seed), model._rest,
-                  scale, _step_limits(model, options))
+    model_arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
+                    model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
+                    model._quat_q, model._quat_v, model.lower, model.upper)
+    search = (*model._sample_range, *model.restart_seeds(options.seed), model._rest, scale,
+              _step_limits(model, options))
     return Plan(method, options, int(np.count_nonzero(scale)),
-                options.fallback is None and options.camera is None, model_args,
+                options.fallback is None and options.camera is None, model_arrays, search,
                 _parameters(model, options, method),
                 (options.max_iterations + 1) * (options.restarts + 1))
 
@@ -140,8 +142,8 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
                        time.perf_counter() - start)
     errors = np.empty((goal_int.shape[0], 2))
     history = np.empty((plan.history_rows, 3))
-    ks.solve(q0, *plan.model_args, goal_int, goal_flt, *plan.params, q_out, history, info,
-             errors)
+    ks.solve(q0, *plan.model_arrays, *plan.search, goal_int, goal_flt, *plan.params, q_out,
+             history, info, errors)
     return _result(q_out, plan.method, history, info, errors, time.perf_counter() - start)
 
 
