@@ -9,6 +9,7 @@ from scipy.spatial.transform import Rotation
 import iksolve as ik
 from iksolve.figures import arm6, arm7
 from iksolve.solvers import METHOD_NAMES, STATUSES
+from small_figures import two_legs
 
 ARM = arm7()
 
@@ -113,15 +114,7 @@ def test_inverse_on_a_square_system_and_error_otherwise():
 @pytest.mark.parametrize(("method", "floor"), [("dls", 28), ("lm", 28), ("cg", 28),
                                                ("pinv", 28), ("sdls", 25)])
 def test_multiple_effectors_on_a_tree_with_a_quaternion_joint(method, floor):
-    builder = ik.ModelBuilder()
-    builder.add("root", ik.Spherical())
-    for side, x in (("l", -0.2), ("r", 0.2)):
-        builder.add(f"hip_{side}", ik.Ball(lower=-1.5, upper=1.5), parent="root",
-                    offset=(x, 0, 0))
-        builder.add(f"knee_{side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5),
-                    parent=f"hip_{side}", offset=(0, -0.45, 0))
-        builder.add(f"foot_{side}", parent=f"knee_{side}", offset=(0, -0.45, 0))
-    model = builder.build()
+    model = two_legs(ik.Spherical())
     rng = np.random.default_rng(4)
     reached = 0
     for _ in range(30):

@@ -13,6 +13,7 @@ from iksolve.solvers.fabrik import solve_fabrik
 from iksolve.solvers.jacobian import goal_errors
 from iksolve.solvers.options import Options
 from iksolve.solvers.quasi_newton import solve_lbfgsb
+from small_figures import two_legs
 
 ARM = arm7()
 SOLVERS = {"ccd": solve_ccd, "fabrik": solve_fabrik, "analytic": solve_analytic,
@@ -54,27 +55,11 @@ def two_arm_tree():
 
 
 def legs_on_a_quaternion_root():
-    builder = ik.ModelBuilder("legs")
-    builder.add("root", ik.Spherical())
-    for side, x in (("l", -0.2), ("r", 0.2)):
-        builder.add(f"hip_{side}", ik.Ball(lower=-1.5, upper=1.5), parent="root",
-                    offset=(x, 0, 0))
-        builder.add(f"knee_{side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5),
-                    parent=f"hip_{side}", offset=(0, -0.45, 0))
-        builder.add(f"foot_{side}", parent=f"knee_{side}", offset=(0, -0.45, 0))
-    return builder.build()
+    return two_legs(ik.Spherical())
 
 
 def legs_on_a_free_root():
-    builder = ik.ModelBuilder("free legs")
-    builder.add("root", ik.Free(lower=-1, upper=1))
-    for side, x in (("l", -0.2), ("r", 0.2)):
-        builder.add(f"hip_{side}", ik.Ball(lower=-1.5, upper=1.5), parent="root",
-                    offset=(x, 0, 0))
-        builder.add(f"knee_{side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5),
-                    parent=f"hip_{side}", offset=(0, -0.45, 0))
-        builder.add(f"foot_{side}", parent=f"knee_{side}", offset=(0, -0.45, 0))
-    return builder.build()
+    return two_legs(ik.Free(lower=-1, upper=1), "free legs")
 
 
 def slide_and_mimic_chain():
