@@ -25,19 +25,25 @@ _EYE9 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 _NONE3 = [0.0, 0.0, 0.0]
 
 
-def _finite(value: Sequence[float] | np.ndarray, shape: tuple[int, ...], what: str) -> np.ndarray:
-    """A finite float array of `shape`, a read-only copy; InputError naming `what` otherwise."""
+def _finite(value: Sequence[float] | np.ndarray, shape: tuple[int, ...],
+            what: str) -> tuple[np.ndarray, list[float]]:
+    """A finite float array of `shape` (a read-only copy) and its entries as a flat list.
+
+    Raises InputError naming `what` otherwise.
+    """
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
         raise InputError(f"{what} must be numbers of shape {shape}, got {value!r}") from None
     if arr.shape != shape:
         raise InputError(f"{what} must have shape {shape}, got {arr.shape}")
-    # (a Python loop over a few numbers beats numpy's reductions at this size)
-    if not all(map(math.isfinite, arr.ravel().tolist())):
+    flat = arr.ravel().tolist()
+    # (at this size Python beats numpy's reductions; a finite sum means finite entries, and
+    # only an overflowing or non-finite sum needs the entry-by-entry look)
+    if not math.isfinite(sum(flat)) and not all(map(math.isfinite, flat)):
         raise InputError(f"{what} contains NaN or inf")
-    arr.flags.writeable = False
-    return arr
+    arr.setflags(write=False)
+    return arr, flat
 
 
 def _positive_weight(weight: float) -> float:
@@ -88,37 +94,42 @@ class Goal:
         The row (GOAL_FLOATS,) is laid out as `iksolve.kernels.goals` reads it; -1 last: no
         per-goal position tolerance.
         """
-        if not isinstance(effector, str | int):
+        if type(effector) is not str and not isinstance(effector, int):
             raise InputError(f"effector must be a frame name, got {effector!r}")
-        point_arr = _ZERO3 if point is None else _finite(point, (3,), "point")
+        point_arr, point_list = (_ZERO3, _NONE3) if point is None else _finite(point, (3,),
+                                                                                 "point")
         weight = _positive_weight(weight)
-        rows = np.array([[*point_arr.tolist(), *goal_point, *rotation, *goal_axis, weight,
+        rows = np.array([[*point_list, *goal_point, *rotation, *goal_axis, weight,
                           goal_distance, -1.0]])  # (1, GOAL_FLOATS), never written
         self.__dict__.update(effector=effector, weight=weight, point=point_arr, **attributes,
-                             _rows=rows, _row=rows[0])
+                             _rows=rows, _encoded=None)
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"{type(self).__name__} goals are immutable; make a new one "
                              f"instead of setting {name!r}")
 
     def encode(self, model: Model) -> tuple[tuple[int, int, int], np.ndarray]:
-        """Integer row (kind, frame, other frame) and float row (GOAL_FLOATS,) for the kernels.
+        """Integer row (kind, frame, other frame) and float rows (1, GOAL_FLOATS) for the kernels.
 
-        The float row is the goal's own: read it, never write into it.
+        The float rows are the goal's own: read them, never write into them.
         """
         other = -1 if self.other is None else model.frame_index(self.other, "other")
-        return (self.kind, model.frame_index(self.effector), other), self._row
+        return (self.kind, model.frame_index(self.effector), other), self._rows
 
     def kernel_arrays(self, model: Model) -> tuple[np.ndarray, np.ndarray]:
         """This goal alone as kernel arrays (1, 3) and (1, GOAL_FLOATS), without copies.
 
         Both are shared (the integer row by every goal of its kind and frames on `model`):
-        read them, never write into them.
+        read them, never write into them. The goal remembers them for the last model used.
         """
+        encoded = self._encoded
+        if encoded is not None and encoded[0] is model:
+            return encoded[1], self._rows
         key, _ = self.encode(model)
         ints = model._goal_ints.get(key)
         if ints is None:
             ints = model._goal_ints[key] = np.array([key], dtype=np.int64)
+        self.__dict__["_encoded"] = (model, ints)  # (a cache, not a visible attribute)
         return ints, self._rows
 
     def __repr__(self) -> str:
@@ -132,8 +143,8 @@ class Position(Goal):
 
     def __init__(self, effector: str, target: Sequence[float], weight: float = 1.0,
                  point: Sequence[float] | None = None):
-        target_arr = _finite(target, (3,), "target")
-        self._store(effector, weight, point, target_arr.tolist(), _EYE9, target=target_arr)
+        target_arr, target_list = _finite(target, (3,), "target")
+        self._store(effector, weight, point, target_list, _EYE9, target=target_arr)
 
 
 class Orientation(Goal):
@@ -143,8 +154,7 @@ class Orientation(Goal):
 
     def __init__(self, effector: str, target: np.ndarray, weight: float = 1.0):
         arr = np.asarray(target)
-        rot = _finite(arr[:3, :3] if arr.shape == (4, 4) else arr, (3, 3), "target")
-        rows = rot.ravel().tolist()
+        rot, rows = _finite(arr[:3, :3] if arr.shape == (4, 4) else arr, (3, 3), "target")
         _check_rotation(rows, "target")
         self._store(effector, weight, None, _NONE3, rows, target=rot)
 
@@ -156,8 +166,7 @@ class Pose(Goal):
 
     def __init__(self, effector: str, target: np.ndarray, weight: float = 1.0,
                  point: Sequence[float] | None = None):
-        matrix = _finite(target, (4, 4), "target")
-        m = matrix.ravel().tolist()
+        matrix, m = _finite(target, (4, 4), "target")
         rows = [*m[0:3], *m[4:7], *m[8:11]]
         _check_rotation(rows, "target")
         self._store(effector, weight, point, [m[3], m[7], m[11]], rows, target=matrix)
@@ -173,14 +182,14 @@ class Aim(Goal):
 
     def __init__(self, effector: str, axis: Sequence[float], point: Sequence[float],
                  weight: float = 1.0, origin: Sequence[float] | None = None):
-        axis_arr = _finite(axis, (3,), "axis")
+        axis_arr, _ = _finite(axis, (3,), "axis")
         norm = float(np.linalg.norm(axis_arr))
         if norm < 1e-12:
             raise InputError("axis must be a non-zero 3-vector")
         unit = axis_arr / norm
         unit.flags.writeable = False
-        target = _finite(point, (3,), "point")
-        self._store(effector, weight, origin, target.tolist(), _EYE9, unit.tolist(),
+        target, target_list = _finite(point, (3,), "point")
+        self._store(effector, weight, origin, target_list, _EYE9, unit.tolist(),
                     axis=unit, target=target)
 
 
@@ -201,8 +210,9 @@ class Distance(Goal):
             raise InputError("Distance needs exactly one of other= (a frame) or target=")
         if not (np.isfinite(distance) and distance >= 0):
             raise InputError(f"distance must be finite and >= 0, got {distance!r}")
-        target_arr = None if target is None else _finite(target, (3,), "target")
-        other_arr = _ZERO3 if other_point is None else _finite(other_point, (3,), "other_point")
+        target_arr = None if target is None else _finite(target, (3,), "target")[0]
+        other_arr = (_ZERO3 if other_point is None
+                     else _finite(other_point, (3,), "other_point")[0])
         second = other_arr if target_arr is None else target_arr
         self._store(effector, weight, point, second.tolist(), _EYE9, _NONE3, float(distance),
                     distance=float(distance), other=other, target=target_arr,
@@ -230,7 +240,7 @@ def encode_goals(model: Model, goals: Goal | Sequence[Goal]) -> tuple[np.ndarray
         ints, floats = goal.encode(model)
         int_rows.append(ints)
         float_rows.append(floats)
-    return np.array(int_rows, dtype=np.int64), np.array(float_rows)
+    return np.array(int_rows, dtype=np.int64), np.concatenate(float_rows)
 
 
 def row_count(ints: np.ndarray) -> int:

@@ -88,7 +88,7 @@ def _max_errors(errors: np.ndarray) -> tuple[float, float]:
     return pos, ang
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _goal_rows_into(goal_int: np.ndarray, out: np.ndarray) -> None:
     """`goals.goal_rows` into out (ng + 1,): first row of each goal, the row count last."""
     out[0] = 0
@@ -97,7 +97,7 @@ def _goal_rows_into(goal_int: np.ndarray, out: np.ndarray) -> None:
         out[g + 1] = out[g] + (6 if kind == POSE else (1 if kind == DISTANCE else 3))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _block_count(goal_int: np.ndarray) -> int:
     """Number of SDLS effector blocks: two per pose goal, one per other goal."""
     count = 0
@@ -106,7 +106,7 @@ def _block_count(goal_int: np.ndarray) -> int:
     return count
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row_blocks_into(goal_int: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """Row starts (nb + 1,) of 3-row effector blocks (1 row for distances), for SDLS."""
     out[0] = 0
@@ -225,7 +225,7 @@ def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  # type: ignore[type-arg]
     """A view of pool[at:] with `shape`, and the offset just after it."""
     size = 1
@@ -291,22 +291,22 @@ def solve(
     ng = goal_int.shape[0]
     method = iparams[I_METHOD]
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
-    # integer buffers in one allocation: goal rows, SDLS blocks, DOF -> coordinate map
+    # integer buffers in one allocation: goal rows, SDLS blocks, DOF -> coordinate map, locks
     nb = _block_count(goal_int)
-    ints = np.empty(ng + nb + 2 + nv, dtype=np.int64)
+    ints = np.empty(ng + nb + 2 + 2 * nv, dtype=np.int64)
     rows = ints[:ng + 1]
     _goal_rows_into(goal_int, rows)
     m = rows[-1]
     blocks = ints[ng + 1:ng + nb + 2]
     _row_blocks_into(goal_int, rows, blocks)
-    v_to_q = ints[ng + nb + 2:]
+    v_to_q = ints[ng + nb + 2:ng + nb + 2 + nv]
     v_to_q[:] = -1
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
-    locked = np.zeros(nv, dtype=np.bool_)
-    no_custom = np.empty((0, 4, 4))
+    locked = ints[ng + nb + 2 + nv:]  # 1: the DOF sits at a limit it is pushed against
     # every float buffer is a view of one pool (one allocation per call, none per iteration)
     pool = np.empty(_pool_size(nq, nv, nj, nc, m, ng))
+    no_custom = pool[:0].reshape((0, 4, 4))
     # current state and trial state; an accepted trial swaps the two sets (no copies)
     world, at = _take(pool, 0, (nj, 4, 4))
     col_axis, at = _take(pool, at, (nc, 3))
@@ -335,7 +335,7 @@ def solve(
     small, at = _take(pool, at, (k,))
     work, at = _take(pool, at, (2 * m + 2 * nv,))
 
-    seed_gap = np.empty(0)
+    seed_gap = pool[:0]  # distances to the stored configurations, from the first restart
     best_cost = np.inf
     best_status = MAX_ITERATIONS
     best_done = False
@@ -392,7 +392,7 @@ def solve(
             if fparams[F_REST] > 0.0:
                 difference(rest, q, scalar_q, scalar_v, quat_q, quat_v, to_rest)
             _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP], e_step)
-            locked[:] = False
+            locked[:] = 0
             for _pass in range(3):
                 for v in range(nv):
                     f = 0.0 if locked[v] else scale[v]
@@ -419,7 +419,7 @@ def solve(
                     if qi >= 0 and not locked[v] and (
                             (q[qi] <= lower[qi] + _AT_LIMIT and dq[v] < 0.0)
                             or (q[qi] >= upper[qi] - _AT_LIMIT and dq[v] > 0.0)):
-                        locked[v] = True
+                        locked[v] = 1
                         newly = True
                 if not newly:
                     break

@@ -161,10 +161,11 @@ def solve(
         raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
     opts, plan = _setup(model, method, options)
     goal_int, goal_flt = encode_goals(model, goals)
-    start = _start(model, q0)
     if (plan is not None and plan.direct and active is None and base is None and not frozen
-            and not separate):
+            and not separate):  # (solve_planned reads its start: the rest pose is not copied)
+        start = model._rest_start if q0 is None else model.clamp_start(q0, "q0")
         return solve_planned(model, goal_int, goal_flt, start, plan)
+    start = _start(model, q0)
     if opts.camera is not None:
         goal_flt = goal_flt.copy()  # (a single goal's arrays are shared)
         _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)

@@ -10,8 +10,7 @@ import numpy as np
 from ..errors import InputError
 from ..goals import row_count
 from ..kernels import goals as kgoals
-from ..kernels import solve as ks
-from ..kernels import steps
+from ..kernels import single, steps
 from ..model import Model
 from .options import Options
 from .result import STATUSES, Result
@@ -83,6 +82,8 @@ class Plan:
             seeds, rest pose, column scale, step clamp).
         params: the kernel's ``(fparams, iparams)``.
         history_rows: rows of history a solve may write (every step of every attempt).
+        packed: the same arrays packed for `iksolve.kernels.single.solve_packed`:
+            ``(plan_int, plan_flt, seed_q, seed_world)``.
     """
 
     method: str
@@ -93,6 +94,23 @@ class Plan:
     search: tuple[np.ndarray, ...]
     params: tuple[np.ndarray, np.ndarray]
     history_rows: int
+    packed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _pack(model_arrays: tuple[np.ndarray, ...], search: tuple[np.ndarray, ...],
+          params: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, ...]:
+    """The layout of `iksolve.kernels.single` from the kernel's separate arguments."""
+    (joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v, quat_q,
+     quat_v, lower, upper) = model_arrays
+    sample_lo, sample_hi, seed_q, seed_world, rest, scale, step_limit = search
+    fparams, iparams = params
+    counts = [len(joint_int), len(prim_int), len(col_int), len(scalar_q), len(quat_q),
+              len(lower), len(scale)]
+    plan_int = np.concatenate([counts, joint_int.ravel(), prim_int.ravel(), col_int.ravel(),
+                               scalar_q, scalar_v, quat_q, quat_v, iparams]).astype(np.int64)
+    plan_flt = np.concatenate([origin.ravel(), prim_flt.ravel(), col_mult, lower, upper,
+                               sample_lo, sample_hi, rest, scale, step_limit, fparams])
+    return plan_int, plan_flt, seed_q, seed_world
 
 
 def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) -> Plan:
@@ -109,10 +127,11 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
                     model._quat_q, model._quat_v, model.lower, model.upper)
     search = (*model._sample_range, *model.restart_seeds(options.seed), model._rest, scale,
               _step_limits(model, options))
+    params = _parameters(model, options, method)
     return Plan(method, options, int(np.count_nonzero(scale)),
                 options.fallback is None and options.camera is None, model_arrays, search,
-                _parameters(model, options, method),
-                (options.max_iterations + 1) * (options.restarts + 1))
+                params, (options.max_iterations + 1) * (options.restarts + 1),
+                _pack(model_arrays, search, params))
 
 
 def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
@@ -132,39 +151,27 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
         raise InputError(f"method 'inverse' needs a square system: {row_count(goal_int)} goal "
                          f"rows vs {plan.free} free DOFs; use 'pinv' or 'dls'")
     start = time.perf_counter()
-    q_out = q0.copy()
-    info = np.zeros(6, dtype=np.int64)
     if plan.free == 0:  # nothing can move: the start is the answer
-        errors = goal_errors(model, q_out, goal_int, goal_flt)
-        info[0] = 1  # local_minimum unless the goals already hold
-        info[5] = within_tolerance(errors, goal_flt, plan.options)
-        return _result(q_out, plan.method, np.zeros((0, 3)), info, errors,
-                       time.perf_counter() - start)
-    errors = np.empty((goal_int.shape[0], 2))
-    history = np.empty((plan.history_rows, 3))
-    ks.solve(q0, *plan.model_arrays, *plan.search, goal_int, goal_flt, *plan.params, q_out,
-             history, info, errors)
-    return _result(q_out, plan.method, history, info, errors, time.perf_counter() - start)
+        errors = goal_errors(model, q0, goal_int, goal_flt)
+        success = within_tolerance(errors, goal_flt, plan.options)
+        return Result(q0.copy(), success, _status(1.0, success), 0,
+                      max(float(errors[:, 0].max()), 0.0), max(float(errors[:, 1].max()), 0.0),
+                      np.zeros((0, 3)), plan.method, 0, time.perf_counter() - start, False,
+                      errors)
+    nq, ng = q0.shape[0], goal_int.shape[0]
+    out = np.empty(nq + single.INFO + 2 * ng + 3 * plan.history_rows)
+    single.solve_packed(q0, *plan.packed, goal_int, goal_flt, out)
+    status, iterations, restarts, rows, singular, success, position, angle = (
+        out[nq:nq + single.INFO].tolist())
+    at = nq + single.INFO + 2 * ng
+    return Result(out[:nq], success == 1.0, _status(status, success), int(iterations),
+                  position, angle, out[at:at + 3 * int(rows)].reshape(-1, 3), plan.method,
+                  int(restarts), time.perf_counter() - start, singular == 1.0,
+                  out[nq + single.INFO:at].reshape(ng, 2))
 
 
-def _result(q: np.ndarray, method: str, history: np.ndarray, info: np.ndarray,
-            errors: np.ndarray, elapsed: float) -> Result:
-    """The `Result` of a compiled solve: errors and success as measured at q, honest status.
-
-    `history` holds at least ``info[3]`` rows; `errors` (ng, 2) are the errors at q.
-    """
-    status_code, iterations, restarts, history_rows, singular, success = info.tolist()
-    status = STATUSES[status_code]
+def _status(code: float, success: bool) -> str:
+    """The honest status: "converged" exactly when the answer meets the tolerances."""
     if success:
-        status = "converged"
-    elif status == "converged":
-        status = "local_minimum"
-    per_goal = errors.tolist()
-    if len(per_goal) == 1:
-        position, angle = per_goal[0]
-    else:
-        position, angle = max(row[0] for row in per_goal), max(row[1] for row in per_goal)
-    return Result(q=q, success=bool(success), status=status, iterations=iterations,
-                  position_error=max(position, 0.0), angle_error=max(angle, 0.0),
-                  history=history[:history_rows].copy(), method=method, restarts=restarts,
-                  time=elapsed, singular=bool(singular), goal_errors=errors)
+        return "converged"
+    return "local_minimum" if code == 0.0 else STATUSES[int(code)]

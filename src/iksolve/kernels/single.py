@@ -1,0 +1,79 @@
+"""One solve with few arguments: `solve` of `iksolve.kernels.solve` behind a packed door.
+
+Numba pays for every array argument of a call from Python (about 0.1 us each), and `solve`
+takes 28. Here the arrays that stay fixed for a model and its options travel in two packed
+vectors, and the four outputs in one, so a call from Python passes eight arrays.
+
+``plan_int`` (int64): the counts ``nj, nprim, nc, nscalar, nquat, nq, nv``, then
+``joint_int`` (nj, 5), ``prim_int`` (nprim, 5), ``col_int`` (nc, 2), ``scalar_q``,
+``scalar_v`` (nscalar,), ``quat_q``, ``quat_v`` (nquat,) and ``iparams``, flattened in that
+order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), ``col_mult``
+(nc,), ``lower``, ``upper``, ``sample_lo``, ``sample_hi``, ``rest`` (nq,), ``scale``,
+``step_limit`` (nv,) and ``fparams``. ``out`` (float64): ``q_out`` (nq,), ``info`` (8,):
+`solve`'s six, then the largest position and angle error over the goals (0 where none
+applies), ``errors_out`` (ng, 2), and ``history`` (rows, 3), where rows fills the rest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .solve import solve
+
+COUNTS = 7  # leading counts of plan_int
+INFO = 8  # entries of info in out
+
+
+@njit(cache=True)
+def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
+                 seed_q: np.ndarray, seed_world: np.ndarray, goal_int: np.ndarray,
+                 goal_flt: np.ndarray, out: np.ndarray) -> None:
+    """`solve` from q0 (nq,) with the packed plan; results into out (module docstring)."""
+    nj, nprim, nc, nscalar, nquat, nq, nv = plan_int[:COUNTS]
+    at = COUNTS
+    joint_int = plan_int[at:at + nj * 5].reshape((nj, 5))
+    at += nj * 5
+    prim_int = plan_int[at:at + nprim * 5].reshape((nprim, 5))
+    at += nprim * 5
+    col_int = plan_int[at:at + nc * 2].reshape((nc, 2))
+    at += nc * 2
+    scalar_q = plan_int[at:at + nscalar]
+    scalar_v = plan_int[at + nscalar:at + 2 * nscalar]
+    at += 2 * nscalar
+    quat_q = plan_int[at:at + nquat]
+    quat_v = plan_int[at + nquat:at + 2 * nquat]
+    iparams = plan_int[at + 2 * nquat:]
+    origin = plan_flt[:nj * 16].reshape((nj, 4, 4))
+    at = nj * 16
+    prim_flt = plan_flt[at:at + nprim * 5].reshape((nprim, 5))
+    at += nprim * 5
+    col_mult = plan_flt[at:at + nc]
+    at += nc
+    lower = plan_flt[at:at + nq]
+    upper = plan_flt[at + nq:at + 2 * nq]
+    sample_lo = plan_flt[at + 2 * nq:at + 3 * nq]
+    sample_hi = plan_flt[at + 3 * nq:at + 4 * nq]
+    rest = plan_flt[at + 4 * nq:at + 5 * nq]
+    at += 5 * nq
+    scale = plan_flt[at:at + nv]
+    step_limit = plan_flt[at + nv:at + 2 * nv]
+    fparams = plan_flt[at + 2 * nv:]
+    ng = goal_int.shape[0]
+    info = np.zeros(6, dtype=np.int64)
+    errors_out = out[nq + INFO:nq + INFO + 2 * ng].reshape((ng, 2))
+    rows = (out.shape[0] - nq - INFO - 2 * ng) // 3
+    history = out[nq + INFO + 2 * ng:nq + INFO + 2 * ng + 3 * rows].reshape((rows, 3))
+    solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
+          quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_world, rest, scale,
+          step_limit, goal_int, goal_flt, fparams, iparams, out[:nq], history, info,
+          errors_out)
+    for k in range(6):
+        out[nq + k] = info[k]
+    position = 0.0
+    angle = 0.0
+    for g in range(ng):
+        position = max(position, errors_out[g, 0])
+        angle = max(angle, errors_out[g, 1])
+    out[nq + 6] = position
+    out[nq + 7] = angle
