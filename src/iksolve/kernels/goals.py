@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kinematics import forward_kinematics, jacobian_at
+from .kinematics import forward_kinematics, jacobian_at, jacobian_rows_at
 from .rotation import rotvec_from_matrix_scalars
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
@@ -169,17 +169,13 @@ def goal_jacobian(
         w = goal_flt[g, 18]
         r0 = rows[g]
         p = _world_point(world, frame, goal_flt, g, 0)
+        if kind == POSITION or kind == ORIENTATION or kind == POSE:
+            jacobian_rows_at(joint_int, col_int, col_mult, col_axis, col_point, frame, p[0],
+                             p[1], p[2], w, out, r0 if kind != ORIENTATION else -1,
+                             r0 + 3 if kind == POSE else (r0 if kind == ORIENTATION else -1))
+            continue
         jacobian_at(joint_int, col_int, col_mult, col_axis, col_point, frame, p[0], p[1], p[2],
                     scratch)
-        if kind == POSITION or kind == POSE:
-            for r in range(3):
-                for v in range(nv):
-                    out[r0 + r, v] = w * scratch[r, v]
-        if kind == ORIENTATION or kind == POSE:
-            off = r0 + (3 if kind == POSE else 0)
-            for r in range(3):
-                for v in range(nv):
-                    out[off + r, v] = w * scratch[3 + r, v]
         if kind == AIM:
             _aim_rows(world, frame, goal_flt, g, p, w, scratch, out, r0)
         if kind == DISTANCE:

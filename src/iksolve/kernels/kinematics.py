@@ -50,6 +50,32 @@ def _axis_angle_entries(x: float, y: float, z: float,
 
 
 @njit(cache=True, inline="always")
+def _turn_about_coordinate_axis(world: np.ndarray, j: int, x: float, y: float, z: float,
+                                angle: float) -> bool:
+    """World[j, :3, :3] <- world[j, :3, :3] @ Rot(axis, angle) for an axis of +-x, +-y, +-z.
+
+    Two columns turn, one stays. Returns False, and does nothing, for any other axis.
+    """
+    if x == 0.0 and y == 0.0:
+        a, b, sign = 0, 1, z
+    elif y == 0.0 and z == 0.0:
+        a, b, sign = 1, 2, x
+    elif x == 0.0 and z == 0.0:
+        a, b, sign = 2, 0, y
+    else:
+        return False
+    if sign != 1.0 and sign != -1.0:
+        return False
+    c = np.cos(angle)
+    s = sign * np.sin(angle)
+    for r in range(3):
+        ua, ub = world[j, r, a], world[j, r, b]
+        world[j, r, a] = c * ua + s * ub
+        world[j, r, b] = c * ub - s * ua
+    return True
+
+
+@njit(cache=True, inline="always")
 def _multiply_right(frame: np.ndarray, m: np.ndarray) -> None:
     """Frame <- frame @ m for rigid 4x4 transforms, in place (bottom row kept 0 0 0 1)."""
     for i in range(3):
@@ -124,6 +150,8 @@ def forward_kinematics(
                                         + world[j, r, 2] * z)
                     col_point[col, r] = world[j, r, 3]
                 if kind == ROTATION:
+                    if _turn_about_coordinate_axis(world, j, x, y, z, value):
+                        continue
                     rot = _axis_angle_entries(x, y, z, value)
                 else:
                     rot = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
@@ -249,6 +277,67 @@ def jacobian_at(
             out[3, v] += m * a0
             out[4, v] += m * a1
             out[5, v] += m * a2
+        j = joint_int[j, 0]
+
+
+@njit(cache=True, inline="always")
+def jacobian_rows_at(
+    joint_int: np.ndarray,
+    col_int: np.ndarray,
+    col_mult: np.ndarray,
+    col_axis: np.ndarray,
+    col_point: np.ndarray,
+    frame: int,
+    px: float,
+    py: float,
+    pz: float,
+    weight: float,
+    out: np.ndarray,
+    linear_row: int,
+    angular_row: int,
+) -> None:
+    """`jacobian_at` times `weight`, written into the rows of a stacked Jacobian.
+
+    Its linear rows go to out[linear_row:linear_row + 3], its angular rows to
+    out[angular_row:angular_row + 3] (a row of -1: left out); in place, with no (6, nv)
+    scratch.
+    """
+    nv = out.shape[1]
+    for start in (linear_row, angular_row):
+        if start >= 0:
+            for r in range(3):
+                for v in range(nv):
+                    out[start + r, v] = 0.0
+    j = frame
+    while j >= 0:
+        for c in range(joint_int[j, 3], joint_int[j, 4]):
+            kind = col_int[c, 0]
+            v = col_int[c, 1]
+            m = weight * col_mult[c]
+            a0, a1, a2 = col_axis[c, 0], col_axis[c, 1], col_axis[c, 2]
+            if kind == TRANSLATION:
+                if linear_row >= 0:
+                    out[linear_row, v] += m * a0
+                    out[linear_row + 1, v] += m * a1
+                    out[linear_row + 2, v] += m * a2
+                continue
+            if linear_row >= 0:
+                if kind == ROTATION:
+                    d0 = px - col_point[c, 0]
+                    d1 = py - col_point[c, 1]
+                    d2 = pz - col_point[c, 2]
+                    l0, l1, l2 = a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0
+                else:
+                    l0 = col_point[c, 0] + a1 * pz - a2 * py
+                    l1 = col_point[c, 1] + a2 * px - a0 * pz
+                    l2 = col_point[c, 2] + a0 * py - a1 * px
+                out[linear_row, v] += m * l0
+                out[linear_row + 1, v] += m * l1
+                out[linear_row + 2, v] += m * l2
+            if angular_row >= 0:
+                out[angular_row, v] += m * a0
+                out[angular_row + 1, v] += m * a1
+                out[angular_row + 2, v] += m * a2
         j = joint_int[j, 0]
 
 

@@ -132,7 +132,8 @@ def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
             q[i] = lower[i]
         elif q[i] > upper[i]:
             q[i] = upper[i]
-    for qi in quat_q:
+    for i in range(quat_q.shape[0]):  # (an index loop: iterating an array costs references)
+        qi = quat_q[i]
         norm = np.sqrt(q[qi] ** 2 + q[qi + 1] ** 2 + q[qi + 2] ** 2 + q[qi + 3] ** 2)
         for k in range(4):
             q[qi + k] /= norm
@@ -143,8 +144,6 @@ def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
                       rows: np.ndarray, clamp: float, out: np.ndarray) -> None:
     """Out (m,) <- e with each goal's position part shortened to at most `clamp` (Buss)."""
     out[:] = e
-    if not np.isfinite(clamp):
-        return
     for g in range(goal_int.shape[0]):
         kind = goal_int[g, 0]
         if kind == POSITION or kind == POSE:
@@ -239,7 +238,7 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
     """Floats `solve` carves its buffers from; must match the `_take` calls there."""
     state = nj * 16 + 2 * nc * 3 + m + ng * 2  # world, col_axis, col_point, e, errors
     k = min(m, nv)
-    return (2 * state + 2 * m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
+    return (2 * state + m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
             + 2 * m + 2 * nv)
 
 
@@ -287,6 +286,7 @@ def solve(
     """
     t_start = monotonic_seconds()
     timed = fparams[F_TIME] < np.inf  # (no clock reads per step without a time limit)
+    clamping = np.isfinite(fparams[F_TARGET_CLAMP])
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
     ng = goal_int.shape[0]
     method = iparams[I_METHOD]
@@ -307,7 +307,7 @@ def solve(
     # every float buffer is a view of one pool (one allocation per call, none per iteration)
     pool = np.empty(_pool_size(nq, nv, nj, nc, m, ng))
     no_custom = pool[:0].reshape((0, 4, 4))
-    # current state and trial state; an accepted trial swaps the two sets (no copies)
+    # current state and trial state; an accepted trial is copied over the current one
     world, at = _take(pool, 0, (nj, 4, 4))
     col_axis, at = _take(pool, at, (nc, 3))
     col_point, at = _take(pool, at, (nc, 3))
@@ -321,8 +321,7 @@ def solve(
     q, at = _take(pool, at, (nq,))
     q_new, at = _take(pool, at, (nq,))
     # per-iteration work
-    jac, at = _take(pool, at, (m, nv))
-    jac_s, at = _take(pool, at, (m, nv))  # jac with scaled / locked columns
+    jac_s, at = _take(pool, at, (m, nv))  # the Jacobian with scaled / locked columns
     scratch, at = _take(pool, at, (6, nv))
     scratch2, at = _take(pool, at, (6, nv))
     e_step, at = _take(pool, at, (m,))  # the (clamped) residual a step aims at
@@ -360,7 +359,8 @@ def solve(
             else:
                 for i in range(nq):
                     q[i] = np.random.uniform(sample_lo[i], sample_hi[i])
-                for qi in quat_q:
+                for i in range(quat_q.shape[0]):
+                    qi = quat_q[i]
                     for c in range(4):
                         q[qi + c] = np.random.normal()
             _keep_frozen(q, q0, scale, scalar_q, scalar_v, quat_q, quat_v)
@@ -388,16 +388,23 @@ def solve(
                 out_of_time = True
                 break
             _goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
-                          goal_flt, rows, jac, scratch, scratch2)
+                          goal_flt, rows, jac_s, scratch, scratch2)
+            for r in range(m):  # scaled columns
+                for v in range(nv):
+                    jac_s[r, v] *= scale[v]
             if fparams[F_REST] > 0.0:
                 difference(rest, q, scalar_q, scalar_v, quat_q, quat_v, to_rest)
-            _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP], e_step)
+            if clamping:
+                _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP], e_step)
+            else:
+                e_step[:] = e
             locked[:] = 0
             for _pass in range(3):
-                for v in range(nv):
-                    f = 0.0 if locked[v] else scale[v]
-                    for r in range(m):
-                        jac_s[r, v] = jac[r, v] * f
+                if _pass > 0:  # a DOF pushed against its limit: its column leaves the step
+                    for v in range(nv):
+                        if locked[v]:
+                            for r in range(m):
+                                jac_s[r, v] = 0.0
                 # dls: damping fades with the error (Sugihara's E + w), so it stays robust far
                 # from the goal and converges quadratically near it; lm adapts its own.
                 lam_sq = damping_sq if method == LM else min(damping_sq,
@@ -448,13 +455,14 @@ def solve(
                     accept = False
             if accept:
                 progress = cost - t_cost
-                # the trial becomes the current state: swap buffers instead of copying
-                q, q_new = q_new, q
-                world, t_world = t_world, world
-                col_axis, t_axis = t_axis, col_axis
-                col_point, t_point = t_point, col_point
-                e, t_e = t_e, e
-                errors, t_errors = t_errors, errors
+                # the trial becomes the current state; copying a few hundred floats is
+                # cheaper than swapping array variables (each swap costs reference counts)
+                q[:] = q_new
+                world[:] = t_world
+                col_axis[:] = t_axis
+                col_point[:] = t_point
+                e[:] = t_e
+                errors[:] = t_errors
                 stall = stall + 1 if progress <= fparams[F_PROGRESS] * cost else 0
                 cost = t_cost
             elif method != LM:  # lm's refused steps raise its damping; the cap below ends it
