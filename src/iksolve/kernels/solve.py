@@ -39,6 +39,7 @@ from .steps import (
     svd_solve,
     transpose_step_into,
 )
+from .unmanaged import unmanaged
 
 CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
 (F_TOL, F_ANGLE_TOL, F_STEP_ROT, F_STEP_TRANS, F_REST, F_DAMPING, F_TIME, F_PROGRESS,
@@ -284,6 +285,72 @@ def solve(
             random configurations once all K are used (K may be 0).
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
+    ng, nv = goal_int.shape[0], scale.shape[0]
+    m = 0
+    for g in range(ng):
+        kind = goal_int[g, 0]
+        m += 6 if kind == POSE else (1 if kind == DISTANCE else 3)
+    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv, dtype=np.int64)
+    pool = np.empty(_pool_size(q0.shape[0], nv, joint_int.shape[0], col_int.shape[0], m, ng))
+    _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
+              scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
+              seed_world, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,
+              history, info, errors_out)
+
+
+@njit(cache=True)
+def _solve_in(
+    ints: np.ndarray,
+    pool: np.ndarray,
+    q0: np.ndarray,
+    joint_int: np.ndarray,
+    origin: np.ndarray,
+    prim_int: np.ndarray,
+    prim_flt: np.ndarray,
+    col_int: np.ndarray,
+    col_mult: np.ndarray,
+    scalar_q: np.ndarray,
+    scalar_v: np.ndarray,
+    quat_q: np.ndarray,
+    quat_v: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    sample_lo: np.ndarray,
+    sample_hi: np.ndarray,
+    seed_q: np.ndarray,
+    seed_world: np.ndarray,
+    rest: np.ndarray,
+    scale: np.ndarray,
+    step_limit: np.ndarray,
+    goal_int: np.ndarray,
+    goal_flt: np.ndarray,
+    fparams: np.ndarray,
+    iparams: np.ndarray,
+    q_out: np.ndarray,
+    history: np.ndarray,
+    info: np.ndarray,
+    errors_out: np.ndarray,
+) -> None:
+    """`solve` in the integer and float buffers its caller allocated, which outlive the call.
+
+    Every array is first replaced by an unmanaged view (`iksolve.kernels.unmanaged`): the
+    helpers inlined below bind about fifty arrays per iteration, and reference counting them
+    would cost about a fifth of the time.
+    """
+    ints, pool, q0 = unmanaged(ints), unmanaged(pool), unmanaged(q0)
+    joint_int, origin = unmanaged(joint_int), unmanaged(origin)
+    prim_int, prim_flt = unmanaged(prim_int), unmanaged(prim_flt)
+    col_int, col_mult = unmanaged(col_int), unmanaged(col_mult)
+    scalar_q, scalar_v = unmanaged(scalar_q), unmanaged(scalar_v)
+    quat_q, quat_v = unmanaged(quat_q), unmanaged(quat_v)
+    lower, upper = unmanaged(lower), unmanaged(upper)
+    sample_lo, sample_hi = unmanaged(sample_lo), unmanaged(sample_hi)
+    seed_q, seed_world = unmanaged(seed_q), unmanaged(seed_world)
+    rest, scale, step_limit = unmanaged(rest), unmanaged(scale), unmanaged(step_limit)
+    goal_int, goal_flt = unmanaged(goal_int), unmanaged(goal_flt)
+    fparams, iparams = unmanaged(fparams), unmanaged(iparams)
+    q_out, history = unmanaged(q_out), unmanaged(history)
+    info, errors_out = unmanaged(info), unmanaged(errors_out)
     t_start = monotonic_seconds()
     timed = fparams[F_TIME] < np.inf  # (no clock reads per step without a time limit)
     clamping = np.isfinite(fparams[F_TARGET_CLAMP])
@@ -291,9 +358,8 @@ def solve(
     ng = goal_int.shape[0]
     method = iparams[I_METHOD]
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
-    # integer buffers in one allocation: goal rows, SDLS blocks, DOF -> coordinate map, locks
+    # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks
     nb = _block_count(goal_int)
-    ints = np.empty(ng + nb + 2 + 2 * nv, dtype=np.int64)
     rows = ints[:ng + 1]
     _goal_rows_into(goal_int, rows)
     m = rows[-1]
@@ -304,8 +370,7 @@ def solve(
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
     locked = ints[ng + nb + 2 + nv:]  # 1: the DOF sits at a limit it is pushed against
-    # every float buffer is a view of one pool (one allocation per call, none per iteration)
-    pool = np.empty(_pool_size(nq, nv, nj, nc, m, ng))
+    # every float buffer is a view of the pool (one allocation per call, none per iteration)
     no_custom = pool[:0].reshape((0, 4, 4))
     # current state and trial state; an accepted trial is copied over the current one
     world, at = _take(pool, 0, (nj, 4, 4))
