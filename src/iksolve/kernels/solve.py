@@ -413,15 +413,16 @@ def _solve_in(
         if attempt == 0:
             q[:] = q0
         else:
-            if attempt == 1:
-                # seeded only when needed: seeding costs microseconds
-                np.random.seed(iparams[I_SEED])
+            if attempt == 1 and seed_q.shape[0] > 0:
                 seed_gap = _seed_distances(seed_world, goal_int, goal_flt)
             if attempt <= seed_q.shape[0]:
                 nearest = np.argmin(seed_gap)
                 seed_gap[nearest] = np.inf
                 q[:] = seed_q[nearest]
             else:
+                if attempt == seed_q.shape[0] + 1:
+                    # seeded only before the first random draw: seeding costs microseconds
+                    np.random.seed(iparams[I_SEED])
                 for i in range(nq):
                     q[i] = np.random.uniform(sample_lo[i], sample_hi[i])
                 for i in range(quat_q.shape[0]):
