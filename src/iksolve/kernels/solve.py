@@ -234,10 +234,16 @@ def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  #
     return pool[at:at + size].reshape(shape), at + size
 
 
+@njit(cache=True, inline="always")
+def _state_size(nj: int, nc: int, m: int, ng: int) -> int:
+    """Floats of one solve state: world, col_axis, col_point, e, errors."""
+    return nj * 16 + 2 * nc * 3 + m + ng * 2
+
+
 @njit(cache=True)
 def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
     """Floats `solve` carves its buffers from; must match the `_take` calls there."""
-    state = nj * 16 + 2 * nc * 3 + m + ng * 2  # world, col_axis, col_point, e, errors
+    state = _state_size(nj, nc, m, ng)
     k = min(m, nv)
     return (2 * state + m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
             + 2 * m + 2 * nv)
@@ -371,6 +377,7 @@ def _solve_in(
         v_to_q[scalar_v[i]] = scalar_q[i]
     locked = ints[ng + nb + 2 + nv:]  # 1: the DOF sits at a limit it is pushed against
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
+    state = _state_size(nj, nc, m, ng)
     no_custom = pool[:0].reshape((0, 4, 4))
     # current state and trial state; an accepted trial is copied over the current one
     world, at = _take(pool, 0, (nj, 4, 4))
@@ -463,8 +470,10 @@ def _solve_in(
             if clamping:
                 _clamped_residual(e, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP], e_step)
             else:
-                e_step[:] = e
-            locked[:] = 0
+                for r in range(m):
+                    e_step[r] = e[r]
+            for v in range(nv):
+                locked[v] = 0
             for _pass in range(3):
                 if _pass > 0:  # a DOF pushed against its limit: its column leaves the step
                     for v in range(nv):
@@ -523,12 +532,10 @@ def _solve_in(
                 progress = cost - t_cost
                 # the trial becomes the current state; copying a few hundred floats is
                 # cheaper than swapping array variables (each swap costs reference counts)
-                q[:] = q_new
-                world[:] = t_world
-                col_axis[:] = t_axis
-                col_point[:] = t_point
-                e[:] = t_e
-                errors[:] = t_errors
+                for i in range(nq):
+                    q[i] = q_new[i]
+                for i in range(state):  # world .. errors lie in pool[:state], the trial next
+                    pool[i] = pool[state + i]
                 stall = stall + 1 if progress <= fparams[F_PROGRESS] * cost else 0
                 cost = t_cost
             elif method != LM:  # lm's refused steps raise its damping; the cap below ends it

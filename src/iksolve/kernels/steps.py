@@ -166,22 +166,27 @@ def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.nd
         out[:] = svd_solve(jac, e, _SINGULAR)
         return
     if m <= n:
+        # the lower triangle of J J^T (all Cholesky reads), summed column by column of J: the
+        # k(k+1)/2 sums then grow side by side instead of one long chain of additions each
         for i in range(m):
             for k in range(i + 1):
-                acc = 0.0
-                for v in range(n):
-                    acc += jac[i, v] * jac[k, v]
-                a[i, k] = acc
-                a[k, i] = acc
+                a[i, k] = 0.0
+        for v in range(n):
+            for i in range(m):
+                x = jac[i, v]
+                for k in range(i + 1):
+                    a[i, k] += x * jac[k, v]
+        for i in range(m):
             a[i, i] += damping_sq
         if not cholesky_solve_into(a, e, y):
             out[:] = svd_solve(jac, e, _SINGULAR)
             return
-        for v in range(n):
-            acc = 0.0
-            for i in range(m):
-                acc += jac[i, v] * y[i]
-            out[v] = acc
+        for v in range(n):  # out = J^T y, row by row of J
+            out[v] = 0.0
+        for i in range(m):
+            yi = y[i]
+            for v in range(n):
+                out[v] += jac[i, v] * yi
         return
     np.dot(jac.T, jac, a)
     for v in range(n):
