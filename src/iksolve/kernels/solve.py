@@ -48,9 +48,8 @@ I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG = range(6)
 _LM_MAX_DAMPING = 1e10
 _AT_LIMIT = 1e-12
 
-# Copies of the per-iteration kernels that Numba inlines into `solve`: a call of a compiled
-# function pays atomic reference-count updates per array argument (about 15 ns each here),
-# which at these sizes costs as much as the arithmetic.
+# Copies of the per-iteration kernels that Numba inlines into `solve`'s loop, where the arrays
+# they bind are unmanaged views (see `_solve_in`), so binding them costs no reference counts.
 _fk = njit(cache=True, inline="always")(forward_kinematics.py_func)
 _evaluate = njit(cache=True, inline="always")(evaluate_goals.py_func)
 _goal_jacobian = njit(cache=True, inline="always")(goal_jacobian.py_func)
@@ -530,8 +529,7 @@ def _solve_in(
                     accept = False
             if accept:
                 progress = cost - t_cost
-                # the trial becomes the current state; copying a few hundred floats is
-                # cheaper than swapping array variables (each swap costs reference counts)
+                # the trial becomes the current state (copied: buffers keep their places)
                 for i in range(nq):
                     q[i] = q_new[i]
                 for i in range(state):  # world .. errors lie in pool[:state], the trial next
