@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from iksolve.kernels.unmanaged import unmanaged
+from iksolve.kernels.unmanaged import unmanaged, view_of
 
 
 @njit
@@ -32,6 +32,26 @@ def test_strided_arrays_pass_through_unchanged():
     np.testing.assert_array_equal(base, expected)
 
 
+@njit
+def _carve(buffer, rows):
+    block = view_of(buffer, 2, (rows, 3))
+    empty = view_of(buffer, buffer.shape[0], (0, 4, 4))
+    block[rows - 1, 2] = -1.0
+    return block.copy(), empty.shape
+
+
+def test_view_of_is_the_reshaped_slice():
+    buffer = np.arange(20.0)
+    block, empty_shape = _carve(buffer, 4)
+    expected = np.arange(20.0)[2:14].reshape(4, 3)
+    expected[3, 2] = -1.0
+    np.testing.assert_array_equal(block, expected)
+    assert buffer[13] == -1.0  # written through the view
+    assert empty_shape == (0, 4, 4)
+
+
 def test_python_callers_are_told_it_is_compiled_only():
     with pytest.raises(NotImplementedError, match="compiled code only"):
         unmanaged(np.zeros(3))
+    with pytest.raises(NotImplementedError, match="compiled code only"):
+        view_of(np.zeros(3), 0, (3,))

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from .solve import solve
+from .unmanaged import view_of
 
 COUNTS = 7  # leading counts of plan_int
 INFO = 8  # entries of info in out
@@ -32,11 +33,11 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     """`solve` from q0 (nq,) with the packed plan; results into out (module docstring)."""
     nj, nprim, nc, nscalar, nquat, nq, nv = plan_int[:COUNTS]
     at = COUNTS
-    joint_int = plan_int[at:at + nj * 5].reshape((nj, 5))
+    joint_int = view_of(plan_int, at, (nj, 5))
     at += nj * 5
-    prim_int = plan_int[at:at + nprim * 5].reshape((nprim, 5))
+    prim_int = view_of(plan_int, at, (nprim, 5))
     at += nprim * 5
-    col_int = plan_int[at:at + nc * 2].reshape((nc, 2))
+    col_int = view_of(plan_int, at, (nc, 2))
     at += nc * 2
     scalar_q = plan_int[at:at + nscalar]
     scalar_v = plan_int[at + nscalar:at + 2 * nscalar]
@@ -44,9 +45,9 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     quat_q = plan_int[at:at + nquat]
     quat_v = plan_int[at + nquat:at + 2 * nquat]
     iparams = plan_int[at + 2 * nquat:]
-    origin = plan_flt[:nj * 16].reshape((nj, 4, 4))
+    origin = view_of(plan_flt, 0, (nj, 4, 4))
     at = nj * 16
-    prim_flt = plan_flt[at:at + nprim * 5].reshape((nprim, 5))
+    prim_flt = view_of(plan_flt, at, (nprim, 5))
     at += nprim * 5
     col_mult = plan_flt[at:at + nc]
     at += nc
@@ -61,9 +62,9 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     fparams = plan_flt[at + 2 * nv:]
     ng = goal_int.shape[0]
     info = np.zeros(6, dtype=np.int64)
-    errors_out = out[nq + INFO:nq + INFO + 2 * ng].reshape((ng, 2))
+    errors_out = view_of(out, nq + INFO, (ng, 2))
     rows = (out.shape[0] - nq - INFO - 2 * ng) // 3
-    history = out[nq + INFO + 2 * ng:nq + INFO + 2 * ng + 3 * rows].reshape((rows, 3))
+    history = view_of(out, nq + INFO + 2 * ng, (rows, 3))
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
           quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_world, rest, scale,
           step_limit, goal_int, goal_flt, fparams, iparams, out[:nq], history, info,

@@ -39,7 +39,7 @@ from .steps import (
     svd_solve,
     transpose_step_into,
 )
-from .unmanaged import unmanaged
+from .unmanaged import unmanaged, view_of
 
 CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
 (F_TOL, F_ANGLE_TOL, F_STEP_ROT, F_STEP_TRANS, F_REST, F_DAMPING, F_TIME, F_PROGRESS,
@@ -226,11 +226,11 @@ def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
 
 @njit(cache=True, inline="always")
 def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  # type: ignore[type-arg]
-    """A view of pool[at:] with `shape`, and the offset just after it."""
+    """An unmanaged view of pool[at:] with `shape`, and the offset just after it."""
     size = 1
     for extent in shape:
         size *= extent
-    return pool[at:at + size].reshape(shape), at + size
+    return view_of(pool, at, shape), at + size
 
 
 @njit(cache=True, inline="always")
@@ -377,7 +377,7 @@ def _solve_in(
     locked = ints[ng + nb + 2 + nv:]  # 1: the DOF sits at a limit it is pushed against
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
     state = _state_size(nj, nc, m, ng)
-    no_custom = pool[:0].reshape((0, 4, 4))
+    no_custom = view_of(pool, 0, (0, 4, 4))
     # current state and trial state; an accepted trial is copied over the current one
     world, at = _take(pool, 0, (nj, 4, 4))
     col_axis, at = _take(pool, at, (nc, 3))

@@ -45,3 +45,20 @@ def _unmanaged_impl(arr):  # type: ignore[no-untyped-def]
     def same(arr):  # type: ignore[no-untyped-def]
         return arr
     return same
+
+
+def view_of(buffer: np.ndarray, at: int, shape: tuple[int, ...]) -> np.ndarray:
+    """An unmanaged C-ordered view of ``buffer[at:]`` (1-D, C-contiguous) with `shape`.
+
+    Like ``buffer[at:at + size].reshape(shape)``, without reference counting and without
+    Numba's reshape helper (a call per view). Compiled code only; `buffer` must hold the
+    elements and outlive the view.
+    """
+    raise NotImplementedError("view_of is for compiled code only")
+
+
+@overload(view_of, inline="always")
+def _view_of_impl(buffer, at, shape):  # type: ignore[no-untyped-def]
+    def carve(buffer, at, shape):  # type: ignore[no-untyped-def]
+        return carray(_data_pointer(buffer[at:]), shape)
+    return carve
