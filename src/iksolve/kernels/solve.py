@@ -204,23 +204,27 @@ def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
     the squared angle); each times the squared weight. Aim and distance goals add nothing.
     """
     out = np.zeros(seed_world.shape[0])
-    for k in range(seed_world.shape[0]):
-        total = 0.0
-        for g in range(goal_int.shape[0]):
-            kind, frame = goal_int[g, 0], goal_int[g, 1]
-            w2 = goal_flt[g, 18] ** 2
-            if kind == POSITION or kind == POSE:
+    for g in range(goal_int.shape[0]):  # goal by goal: its numbers stay in registers
+        kind, frame = goal_int[g, 0], goal_int[g, 1]
+        w2 = goal_flt[g, 18] ** 2
+        l0, l1, l2 = goal_flt[g, 0], goal_flt[g, 1], goal_flt[g, 2]
+        t0, t1, t2 = goal_flt[g, 3], goal_flt[g, 4], goal_flt[g, 5]
+        position = kind == POSITION or kind == POSE
+        turn = kind == ORIENTATION or kind == POSE
+        for k in range(seed_world.shape[0]):
+            total = 0.0
+            if position:
                 for r in range(3):
-                    p = seed_world[k, frame, r, 3]
-                    for c in range(3):
-                        p += seed_world[k, frame, r, c] * goal_flt[g, c]
-                    total += w2 * (goal_flt[g, 3 + r] - p) ** 2
-            if kind == ORIENTATION or kind == POSE:
+                    p = (seed_world[k, frame, r, 0] * l0 + seed_world[k, frame, r, 1] * l1
+                         + seed_world[k, frame, r, 2] * l2 + seed_world[k, frame, r, 3])
+                    d = (t0 if r == 0 else (t1 if r == 1 else t2)) - p
+                    total += d * d
+            if turn:
                 for r in range(3):
                     for c in range(3):
-                        total += 0.5 * w2 * (goal_flt[g, 6 + 3 * r + c]
-                                             - seed_world[k, frame, r, c]) ** 2
-        out[k] = total
+                        d = goal_flt[g, 6 + 3 * r + c] - seed_world[k, frame, r, c]
+                        total += 0.5 * d * d
+            out[k] += w2 * total
     return out
 
 
