@@ -249,35 +249,8 @@ def jacobian_at(
     out: np.ndarray,
 ) -> None:
     """`jacobian` of the world point (px, py, pz), given as scalars (no array needed)."""
-    out[:, :] = 0.0
-    j = frame
-    while j >= 0:
-        for c in range(joint_int[j, 3], joint_int[j, 4]):
-            kind = col_int[c, 0]
-            v = col_int[c, 1]
-            m = col_mult[c]
-            a0, a1, a2 = col_axis[c, 0], col_axis[c, 1], col_axis[c, 2]
-            if kind == TRANSLATION:
-                out[0, v] += m * a0
-                out[1, v] += m * a1
-                out[2, v] += m * a2
-                continue
-            if kind == ROTATION:
-                d0 = px - col_point[c, 0]
-                d1 = py - col_point[c, 1]
-                d2 = pz - col_point[c, 2]
-                l0, l1, l2 = a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0
-            else:
-                l0 = col_point[c, 0] + a1 * pz - a2 * py
-                l1 = col_point[c, 1] + a2 * px - a0 * pz
-                l2 = col_point[c, 2] + a0 * py - a1 * px
-            out[0, v] += m * l0
-            out[1, v] += m * l1
-            out[2, v] += m * l2
-            out[3, v] += m * a0
-            out[4, v] += m * a1
-            out[5, v] += m * a2
-        j = joint_int[j, 0]
+    jacobian_rows_at(joint_int, col_int, col_mult, col_axis, col_point, frame, px, py, pz, 1.0,
+                     out, 0, 3)
 
 
 @njit(cache=True, inline="always")

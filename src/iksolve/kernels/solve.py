@@ -88,7 +88,7 @@ def _max_errors(errors: np.ndarray) -> tuple[float, float]:
     return pos, ang
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _goal_rows_into(goal_int: np.ndarray, out: np.ndarray) -> None:
     """`goals.goal_rows` into out (ng + 1,): first row of each goal, the row count last."""
     out[0] = 0
@@ -97,7 +97,7 @@ def _goal_rows_into(goal_int: np.ndarray, out: np.ndarray) -> None:
         out[g + 1] = out[g] + (6 if kind == POSE else (1 if kind == DISTANCE else 3))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _block_count(goal_int: np.ndarray) -> int:
     """Number of SDLS effector blocks: two per pose goal, one per other goal."""
     count = 0
@@ -106,7 +106,7 @@ def _block_count(goal_int: np.ndarray) -> int:
     return count
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _row_blocks_into(goal_int: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """Row starts (nb + 1,) of 3-row effector blocks (1 row for distances), for SDLS."""
     out[0] = 0
@@ -228,7 +228,7 @@ def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
     return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  # type: ignore[type-arg]
     """An unmanaged view of pool[at:] with `shape`, and the offset just after it."""
     size = 1

@@ -35,7 +35,7 @@ def unmanaged(arr: np.ndarray) -> np.ndarray:
     raise NotImplementedError("unmanaged is for compiled code only")
 
 
-@overload(unmanaged, inline="always")
+@overload(unmanaged)
 def _unmanaged_impl(arr):  # type: ignore[no-untyped-def]
     if isinstance(arr, types.Array) and arr.layout == "C" and arr.mutable:
         def view(arr):  # type: ignore[no-untyped-def]
@@ -57,7 +57,7 @@ def view_of(buffer: np.ndarray, at: int, shape: tuple[int, ...]) -> np.ndarray:
     raise NotImplementedError("view_of is for compiled code only")
 
 
-@overload(view_of, inline="always")
+@overload(view_of)
 def _view_of_impl(buffer, at, shape):  # type: ignore[no-untyped-def]
     def carve(buffer, at, shape):  # type: ignore[no-untyped-def]
         return carray(_data_pointer(buffer[at:]), shape)
