@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .solve import solve
+from .solve import max_errors, solve
 from .unmanaged import view_of
 
 COUNTS = 7  # leading counts of plan_int
@@ -71,10 +71,4 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
           errors_out)
     for k in range(6):
         out[nq + k] = info[k]
-    position = 0.0
-    angle = 0.0
-    for g in range(ng):
-        position = max(position, errors_out[g, 0])
-        angle = max(angle, errors_out[g, 1])
-    out[nq + 6] = position
-    out[nq + 7] = angle
+    out[nq + 6], out[nq + 7] = max_errors(errors_out)

@@ -79,7 +79,8 @@ def _all_finite(x: np.ndarray) -> bool:
 
 
 @njit(cache=True, inline="always")
-def _max_errors(errors: np.ndarray) -> tuple[float, float]:
+def max_errors(errors: np.ndarray) -> tuple[float, float]:
+    """Largest position and angle error over the goals' errors (ng, 2); 0 where none applies."""
     pos = 0.0
     ang = 0.0
     for g in range(errors.shape[0]):
@@ -295,12 +296,10 @@ def solve(
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
     ng, nv = goal_int.shape[0], scale.shape[0]
-    m = 0
-    for g in range(ng):
-        kind = goal_int[g, 0]
-        m += 6 if kind == POSE else (1 if kind == DISTANCE else 3)
     ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv, dtype=np.int64)
-    pool = np.empty(_pool_size(q0.shape[0], nv, joint_int.shape[0], col_int.shape[0], m, ng))
+    _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
+    pool = np.empty(_pool_size(q0.shape[0], nv, joint_int.shape[0], col_int.shape[0],
+                               ints[ng], ng))
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
               seed_world, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,
@@ -342,6 +341,8 @@ def _solve_in(
 ) -> None:
     """`solve` in the integer and float buffers its caller allocated, which outlive the call.
 
+    ``ints[:ng + 1]`` already holds the goal rows (`_goal_rows_into`).
+
     Every array is first replaced by an unmanaged view (`iksolve.kernels.unmanaged`): the
     helpers inlined below bind about fifty arrays per iteration, and reference counting them
     would cost about a fifth of the time.
@@ -370,7 +371,6 @@ def _solve_in(
     # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks
     nb = _block_count(goal_int)
     rows = ints[:ng + 1]
-    _goal_rows_into(goal_int, rows)
     m = rows[-1]
     blocks = ints[ng + 1:ng + nb + 2]
     _row_blocks_into(goal_int, rows, blocks)
@@ -453,7 +453,7 @@ def _solve_in(
         stall = 0
         if hist_len < history.shape[0]:
             history[hist_len, 0] = cost
-            history[hist_len, 1], history[hist_len, 2] = _max_errors(errors)
+            history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
             hist_len += 1
         for _ in range(iparams[I_MAX_ITER]):
             if converged(errors, goal_flt, tol, angle_tol):
@@ -544,7 +544,7 @@ def _solve_in(
                 stall += 1
             if hist_len < history.shape[0]:
                 history[hist_len, 0] = cost
-                history[hist_len, 1], history[hist_len, 2] = _max_errors(errors)
+                history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
                 hist_len += 1
             if stall >= iparams[I_STALL] or damping_sq > _LM_MAX_DAMPING:
                 status = LOCAL_MINIMUM
