@@ -406,3 +406,19 @@ def test_the_short_path_and_the_general_path_give_the_same_answer():
     assert (short.iterations, short.status, short.success) == (
         general.iterations, general.status, general.success)
     np.testing.assert_array_equal(short.history, general.history)
+
+
+def test_compiled_results_own_their_arrays():
+    goal = ik.Pose("flange", _pose_targets(ARM, "flange", 1, seed=5)[0])
+    first, second = ik.solve(ARM, goal), ik.solve(ARM, goal)
+    assert first.success and second.success
+    # a row per attempt start and per step
+    assert first.history.shape == (first.iterations + first.restarts + 1, 3)
+    np.testing.assert_array_equal(first.goal_errors, [[first.position_error,
+                                                       first.angle_error]])
+    first.q[:] = 0.0  # each result's arrays are its own
+    first.history[:] = -1.0
+    assert np.all(second.q != 0.0) and np.all(second.history >= 0.0)
+    first.history = np.zeros((0, 3))  # the attributes stay assignable
+    first.goal_errors = np.ones((1, 2))
+    assert first.history.shape == (0, 3) and first.goal_errors[0, 0] == 1.0

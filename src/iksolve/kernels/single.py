@@ -2,16 +2,17 @@
 
 Numba pays for every array argument of a call from Python (about 0.1 us each), and `solve`
 takes 28. Here the arrays that stay fixed for a model and its options travel in two packed
-vectors, and the four outputs in one, so a call from Python passes eight arrays.
+vectors, and the three array outputs in one, so a call from Python passes eight arrays.
 
 ``plan_int`` (int64): the counts ``nj, nprim, nc, nscalar, nquat, nq, nv``, then
 ``joint_int`` (nj, 5), ``prim_int`` (nprim, 5), ``col_int`` (nc, 2), ``scalar_q``,
 ``scalar_v`` (nscalar,), ``quat_q``, ``quat_v`` (nquat,) and ``iparams``, flattened in that
 order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), ``col_mult``
 (nc,), ``lower``, ``upper``, ``sample_lo``, ``sample_hi``, ``rest`` (nq,), ``scale``,
-``step_limit`` (nv,) and ``fparams``. ``out`` (float64): ``q_out`` (nq,), ``info`` (8,):
-`solve`'s six, then the largest position and angle error over the goals (0 where none
-applies), ``errors_out`` (ng, 2), and ``history`` (rows, 3), where rows fills the rest.
+``step_limit`` (nv,) and ``fparams``. ``out`` (float64): ``q_out`` (nq,), ``errors_out``
+(ng, 2) and ``history`` (rows, 3), where rows fills the rest. The scalars of `solve`'s
+``info`` come back as the call's value (a tuple is cheaper to hand to Python than a slice of
+``out`` read back).
 """
 
 from __future__ import annotations
@@ -23,14 +24,19 @@ from .solve import max_errors, solve
 from .unmanaged import view_of
 
 COUNTS = 7  # leading counts of plan_int
-INFO = 8  # entries of info in out
 
 
 @njit(cache=True)
 def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
                  seed_q: np.ndarray, seed_world: np.ndarray, goal_int: np.ndarray,
-                 goal_flt: np.ndarray, out: np.ndarray) -> None:
-    """`solve` from q0 (nq,) with the packed plan; results into out (module docstring)."""
+                 goal_flt: np.ndarray, out: np.ndarray
+                 ) -> tuple[int, int, int, int, bool, bool, float, float]:
+    """`solve` from q0 (nq,) with the packed plan; arrays into out (module docstring).
+
+    Returns status, iterations, restarts used, history rows, singular, success (the answer
+    meets the tolerances), and the largest position and angle error over the goals (0 where
+    none applies).
+    """
     nj, nprim, nc, nscalar, nquat, nq, nv = plan_int[:COUNTS]
     at = COUNTS
     joint_int = view_of(plan_int, at, (nj, 5))
@@ -62,13 +68,12 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     fparams = plan_flt[at + 2 * nv:]
     ng = goal_int.shape[0]
     info = np.zeros(6, dtype=np.int64)
-    errors_out = view_of(out, nq + INFO, (ng, 2))
-    rows = (out.shape[0] - nq - INFO - 2 * ng) // 3
-    history = view_of(out, nq + INFO + 2 * ng, (rows, 3))
+    errors_out = view_of(out, nq, (ng, 2))
+    rows = (out.shape[0] - nq - 2 * ng) // 3
+    history = view_of(out, nq + 2 * ng, (rows, 3))
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
           quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_world, rest, scale,
           step_limit, goal_int, goal_flt, fparams, iparams, out[:nq], history, info,
           errors_out)
-    for k in range(6):
-        out[nq + k] = info[k]
-    out[nq + 6], out[nq + 7] = max_errors(errors_out)
+    position, angle = max_errors(errors_out)
+    return (info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position, angle)

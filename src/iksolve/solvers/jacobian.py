@@ -13,7 +13,7 @@ from ..kernels import goals as kgoals
 from ..kernels import single, steps
 from ..model import Model
 from .options import Options
-from .result import STATUSES, Result
+from .result import STATUSES, BufferResult, Result
 
 METHODS = {"inverse": steps.INVERSE, "pinv": steps.PINV, "transpose": steps.TRANSPOSE,
            "dls": steps.DLS, "sdls": steps.SDLS, "lm": steps.LM, "cg": steps.CG}
@@ -154,24 +154,21 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
     if plan.free == 0:  # nothing can move: the start is the answer
         errors = goal_errors(model, q0, goal_int, goal_flt)
         success = within_tolerance(errors, goal_flt, plan.options)
-        return Result(q0.copy(), success, _status(1.0, success), 0,
+        return Result(q0.copy(), success, _status(1, success), 0,
                       max(float(errors[:, 0].max()), 0.0), max(float(errors[:, 1].max()), 0.0),
                       np.zeros((0, 3)), plan.method, 0, time.perf_counter() - start, False,
                       errors)
     nq, ng = q0.shape[0], goal_int.shape[0]
-    out = np.empty(nq + single.INFO + 2 * ng + 3 * plan.history_rows)
-    single.solve_packed(q0, *plan.packed, goal_int, goal_flt, out)
+    out = np.empty(nq + 2 * ng + 3 * plan.history_rows)
     status, iterations, restarts, rows, singular, success, position, angle = (
-        out[nq:nq + single.INFO].tolist())
-    at = nq + single.INFO + 2 * ng
-    return Result(out[:nq], success == 1.0, _status(status, success), int(iterations),
-                  position, angle, out[at:at + 3 * int(rows)].reshape(-1, 3), plan.method,
-                  int(restarts), time.perf_counter() - start, singular == 1.0,
-                  out[nq + single.INFO:at].reshape(ng, 2))
+        single.solve_packed(q0, *plan.packed, goal_int, goal_flt, out))
+    return BufferResult(out, nq, ng, rows, success, _status(status, success), iterations,
+                        position, angle, plan.method, restarts, time.perf_counter() - start,
+                        singular)
 
 
-def _status(code: float, success: bool) -> str:
+def _status(code: int, success: bool) -> str:
     """The honest status: "converged" exactly when the answer meets the tolerances."""
     if success:
         return "converged"
-    return "local_minimum" if code == 0.0 else STATUSES[int(code)]
+    return "local_minimum" if code == 0 else STATUSES[code]

@@ -45,3 +45,56 @@ class Result:
         return (f"Result(success={self.success}, status={self.status!r}, "
                 f"iterations={self.iterations}, position_error={self.position_error:.3g}, "
                 f"angle_error={self.angle_error:.3g}, method={self.method!r})")
+
+
+class BufferResult(Result):
+    """A `Result` of the compiled loop: its arrays are views of the solve's one output buffer.
+
+    The buffer holds q (nq,), the goal errors (ng, 2) and the history (rows, 3) back to back
+    (`iksolve.kernels.single`). `history` and `goal_errors` are made when first read: a view
+    costs about a microsecond in Python, and most callers read only `q` and `success`.
+    Assigning either replaces the view.
+    """
+
+    def __init__(self, buffer: np.ndarray, nq: int, ng: int, history_rows: int,
+                 success: bool, status: str, iterations: int, position_error: float,
+                 angle_error: float, method: str, restarts: int, time: float,
+                 singular: bool) -> None:
+        self.q = buffer[:nq]
+        self.success = success
+        self.status = status
+        self.iterations = iterations
+        self.position_error = position_error
+        self.angle_error = angle_error
+        self.method = method
+        self.restarts = restarts
+        self.time = time
+        self.singular = singular
+        self._layout = (buffer, nq, ng, history_rows)
+
+    @property  # type: ignore[override]
+    def goal_errors(self) -> np.ndarray:
+        """(ng, 2) position and angle error per goal, -1 where not applicable."""
+        view = self.__dict__.get("goal_errors")
+        if view is None:
+            buffer, nq, ng, _ = self._layout
+            view = self.__dict__["goal_errors"] = buffer[nq:nq + 2 * ng].reshape(ng, 2)
+        return view
+
+    @goal_errors.setter
+    def goal_errors(self, value: np.ndarray) -> None:
+        self.__dict__["goal_errors"] = value
+
+    @property  # type: ignore[override]
+    def history(self) -> np.ndarray:
+        """(k, 3) per step: cost 0.5*|e|^2, max position error, max angle error."""
+        view = self.__dict__.get("history")
+        if view is None:
+            buffer, nq, ng, rows = self._layout
+            at = nq + 2 * ng
+            view = self.__dict__["history"] = buffer[at:at + 3 * rows].reshape(rows, 3)
+        return view
+
+    @history.setter
+    def history(self, value: np.ndarray) -> None:
+        self.__dict__["history"] = value
