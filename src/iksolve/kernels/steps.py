@@ -165,6 +165,10 @@ def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.nd
     if damping_sq <= 0.0:
         out[:] = svd_solve(jac, e, _SINGULAR)
         return
+    if m == 6 and n >= 6:  # one pose goal: the common case, all in registers
+        if not _damped_step_6_into(jac, e, damping_sq, out):
+            out[:] = svd_solve(jac, e, _SINGULAR)
+        return
     if m <= n:
         # the lower triangle of J J^T (all Cholesky reads), summed column by column of J: the
         # k(k+1)/2 sums then grow side by side instead of one long chain of additions each
@@ -195,6 +199,105 @@ def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.nd
     rmatvec_into(jac, e, rhs)
     if not cholesky_solve_into(a, rhs, out):
         out[:] = svd_solve(jac, e, _SINGULAR)
+
+
+@njit(cache=True, inline="always")
+def _damped_step_6_into(jac: np.ndarray, e: np.ndarray, damping_sq: float,
+                        out: np.ndarray) -> bool:
+    """`damped_step_into` for six rows into out (n,); False when J J^T + damping is singular.
+
+    The same arithmetic in the same order as the general loops (so the same numbers), but
+    the 21 entries of J J^T and of its Cholesky factor L are local scalars the compiler keeps
+    in registers. The general loops store and reload every partial sum, because their
+    buffers share one pool and may overlap as far as the compiler knows; that cost about
+    as much as the rest of an iteration. The pivots are checked as `cholesky_solve_into`
+    checks them.
+    """
+    n = jac.shape[1]
+    s00 = s10 = s11 = s20 = s21 = s22 = s30 = s31 = s32 = s33 = s40 = s41 = s42 = 0.0
+    s43 = s44 = s50 = s51 = s52 = s53 = s54 = s55 = 0.0
+    for v in range(n):  # lower triangle of J J^T, column by column of J
+        c0, c1, c2 = jac[0, v], jac[1, v], jac[2, v]
+        c3, c4, c5 = jac[3, v], jac[4, v], jac[5, v]
+        s00 += c0 * c0
+        s10 += c1 * c0
+        s11 += c1 * c1
+        s20 += c2 * c0
+        s21 += c2 * c1
+        s22 += c2 * c2
+        s30 += c3 * c0
+        s31 += c3 * c1
+        s32 += c3 * c2
+        s33 += c3 * c3
+        s40 += c4 * c0
+        s41 += c4 * c1
+        s42 += c4 * c2
+        s43 += c4 * c3
+        s44 += c4 * c4
+        s50 += c5 * c0
+        s51 += c5 * c1
+        s52 += c5 * c2
+        s53 += c5 * c3
+        s54 += c5 * c4
+        s55 += c5 * c5
+    s00 += damping_sq
+    s11 += damping_sq
+    s22 += damping_sq
+    s33 += damping_sq
+    s44 += damping_sq
+    s55 += damping_sq
+    floor = 1e-13 * max(s00, s11, s22, s33, s44, s55)
+    # L column by column; i_j = 1 / L[j, j]
+    if not s00 > floor:
+        return False
+    i0 = 1.0 / np.sqrt(s00)
+    l10, l20, l30, l40, l50 = s10 * i0, s20 * i0, s30 * i0, s40 * i0, s50 * i0
+    d = s11 - l10 * l10
+    if not d > floor:
+        return False
+    i1 = 1.0 / np.sqrt(d)
+    l21 = (s21 - l20 * l10) * i1
+    l31 = (s31 - l30 * l10) * i1
+    l41 = (s41 - l40 * l10) * i1
+    l51 = (s51 - l50 * l10) * i1
+    d = s22 - l20 * l20 - l21 * l21
+    if not d > floor:
+        return False
+    i2 = 1.0 / np.sqrt(d)
+    l32 = (s32 - l30 * l20 - l31 * l21) * i2
+    l42 = (s42 - l40 * l20 - l41 * l21) * i2
+    l52 = (s52 - l50 * l20 - l51 * l21) * i2
+    d = s33 - l30 * l30 - l31 * l31 - l32 * l32
+    if not d > floor:
+        return False
+    i3 = 1.0 / np.sqrt(d)
+    l43 = (s43 - l40 * l30 - l41 * l31 - l42 * l32) * i3
+    l53 = (s53 - l50 * l30 - l51 * l31 - l52 * l32) * i3
+    d = s44 - l40 * l40 - l41 * l41 - l42 * l42 - l43 * l43
+    if not d > floor:
+        return False
+    i4 = 1.0 / np.sqrt(d)
+    l54 = (s54 - l50 * l40 - l51 * l41 - l52 * l42 - l53 * l43) * i4
+    d = s55 - l50 * l50 - l51 * l51 - l52 * l52 - l53 * l53 - l54 * l54
+    if not d > floor:
+        return False
+    i5 = 1.0 / np.sqrt(d)
+    # forward L y = e, then back L^T x = y
+    y0 = e[0] * i0
+    y1 = (e[1] - l10 * y0) * i1
+    y2 = (e[2] - l20 * y0 - l21 * y1) * i2
+    y3 = (e[3] - l30 * y0 - l31 * y1 - l32 * y2) * i3
+    y4 = (e[4] - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3) * i4
+    x5 = (e[5] - l50 * y0 - l51 * y1 - l52 * y2 - l53 * y3 - l54 * y4) * i5 * i5
+    x4 = (y4 - l54 * x5) * i4
+    x3 = (y3 - l43 * x4 - l53 * x5) * i3
+    x2 = (y2 - l32 * x3 - l42 * x4 - l52 * x5) * i2
+    x1 = (y1 - l21 * x2 - l31 * x3 - l41 * x4 - l51 * x5) * i1
+    x0 = (y0 - l10 * x1 - l20 * x2 - l30 * x3 - l40 * x4 - l50 * x5) * i0
+    for v in range(n):  # out = J^T x
+        out[v] = (jac[0, v] * x0 + jac[1, v] * x1 + jac[2, v] * x2 + jac[3, v] * x3
+                  + jac[4, v] * x4 + jac[5, v] * x5)
+    return True
 
 
 @njit(cache=True)
