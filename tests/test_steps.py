@@ -23,10 +23,10 @@ def test_damped_step_matches_the_closed_form(rows, cols):
                                    _oracle(jac, e, damping_sq), rtol=1e-9, atol=1e-11)
 
 
-@pytest.mark.parametrize("cols", [6, 7])
-def test_six_rows_of_rank_three_fall_back_to_the_pseudo_inverse(cols):
+@pytest.mark.parametrize(("rows", "cols"), [(6, 6), (6, 7), (3, 3), (3, 7)])
+def test_rank_deficient_steps_fall_back_to_the_pseudo_inverse(rows, cols):
     rng = np.random.default_rng(cols)
-    jac = rng.normal(size=(6, 3)) @ rng.normal(size=(3, cols))  # J J^T singular
+    jac = rng.normal(size=(rows, 2)) @ rng.normal(size=(2, cols))  # J J^T singular
     e = jac @ rng.normal(size=cols)  # reachable: the minimum-norm step reaches it
     step = damped_step(jac, e, 1e-300)
     assert np.all(np.isfinite(step))

@@ -165,8 +165,10 @@ def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.nd
     if damping_sq <= 0.0:
         out[:] = svd_solve(jac, e, _SINGULAR)
         return
-    if m == 6 and n >= 6:  # one pose goal: the common case, all in registers
-        if not _damped_step_6_into(jac, e, damping_sq, out):
+    if (m == 6 and n >= 6) or (m == 3 and n >= 3):  # one pose or point goal, in registers
+        done = (_damped_step_6_into(jac, e, damping_sq, out) if m == 6
+                else _damped_step_3_into(jac, e, damping_sq, out))
+        if not done:
             out[:] = svd_solve(jac, e, _SINGULAR)
         return
     if m <= n:
@@ -199,6 +201,47 @@ def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.nd
     rmatvec_into(jac, e, rhs)
     if not cholesky_solve_into(a, rhs, out):
         out[:] = svd_solve(jac, e, _SINGULAR)
+
+
+@njit(cache=True, inline="always")
+def _damped_step_3_into(jac: np.ndarray, e: np.ndarray, damping_sq: float,
+                        out: np.ndarray) -> bool:
+    """`_damped_step_6_into` for three rows (one position goal)."""
+    n = jac.shape[1]
+    s00 = s10 = s11 = s20 = s21 = s22 = 0.0
+    for v in range(n):  # lower triangle of J J^T, column by column of J
+        c0, c1, c2 = jac[0, v], jac[1, v], jac[2, v]
+        s00 += c0 * c0
+        s10 += c1 * c0
+        s11 += c1 * c1
+        s20 += c2 * c0
+        s21 += c2 * c1
+        s22 += c2 * c2
+    s00 += damping_sq
+    s11 += damping_sq
+    s22 += damping_sq
+    floor = 1e-13 * max(s00, s11, s22)
+    if not s00 > floor:
+        return False
+    i0 = 1.0 / np.sqrt(s00)
+    l10, l20 = s10 * i0, s20 * i0
+    d = s11 - l10 * l10
+    if not d > floor:
+        return False
+    i1 = 1.0 / np.sqrt(d)
+    l21 = (s21 - l20 * l10) * i1
+    d = s22 - l20 * l20 - l21 * l21
+    if not d > floor:
+        return False
+    i2 = 1.0 / np.sqrt(d)
+    y0 = e[0] * i0
+    y1 = (e[1] - l10 * y0) * i1
+    x2 = (e[2] - l20 * y0 - l21 * y1) * i2 * i2
+    x1 = (y1 - l21 * x2) * i1
+    x0 = (y0 - l10 * x1 - l20 * x2) * i0
+    for v in range(n):  # out = J^T x
+        out[v] = jac[0, v] * x0 + jac[1, v] * x1 + jac[2, v] * x2
+    return True
 
 
 @njit(cache=True, inline="always")
