@@ -203,7 +203,7 @@ def damped_step_into(jac: np.ndarray, e: np.ndarray, damping_sq: float, a: np.nd
         out[:] = svd_solve(jac, e, _SINGULAR)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # a call, not inlined: inlined, it slowed the general path
 def _damped_step_3_into(jac: np.ndarray, e: np.ndarray, damping_sq: float,
                         out: np.ndarray) -> bool:
     """`_damped_step_6_into` for three rows (one position goal)."""
@@ -244,7 +244,7 @@ def _damped_step_3_into(jac: np.ndarray, e: np.ndarray, damping_sq: float,
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # a call, not inlined: inlined, it slowed the general path
 def _damped_step_6_into(jac: np.ndarray, e: np.ndarray, damping_sq: float,
                         out: np.ndarray) -> bool:
     """`damped_step_into` for six rows into out (n,); False when J J^T + damping is singular.
