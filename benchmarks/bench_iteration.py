@@ -72,7 +72,8 @@ def _solve_args(model: ik.Model, goals: list[ik.Goal], method: str,
                 iterations: int) -> tuple:
     """The arguments of `kernels.solve.solve`, from the `Plan` that `ik.solve` runs."""
     opts = Options.from_kwargs(dict(max_iterations=iterations, restarts=0,
-                                    stall_iterations=10**9, min_progress=1e-300), method)
+                                    stall_iterations=10**9, min_progress=1e-300,
+                                    plateau_steps=0), method)
     goal_int, goal_flt = encode_goals(model, goals)
     plan = sj.make_plan(model, method, opts, 1.0 / stiffness_of(model, opts.stiffness))
     q0 = model.rest_pose()

@@ -422,3 +422,26 @@ def test_compiled_results_own_their_arrays():
     first.history = np.zeros((0, 3))  # the attributes stay assignable
     first.goal_errors = np.ones((1, 2))
     assert first.history.shape == (0, 3) and first.goal_errors[0, 0] == 1.0
+
+
+def _plateaued(history, steps):
+    """True when the last `steps` costs of one attempt's history stayed above 90% of the
+    best cost before them (the plateau rule, read from the outside)."""
+    cost = history[:, 0]
+    return bool(np.all(cost[-steps:] >= 0.9 * cost[:-steps].min()))
+
+
+def test_an_attempt_that_stops_closing_in_ends_early():
+    out_of_reach = [ik.Position("flange", (3.0, 0.0, 0.5))]  # cost falls, then levels off
+    ended = ik.solve(ARM, out_of_reach, restarts=0, max_iterations=200)
+    kept_on = ik.solve(ARM, out_of_reach, restarts=0, max_iterations=200, plateau_steps=0,
+                       stall_iterations=200, min_progress=1e-300)
+    assert ended.status == "local_minimum" and not ended.success
+    assert kept_on.iterations == 200 and ended.iterations < 30
+    assert _plateaued(ended.history, 2) or _plateaued(ended.history, 5)
+    assert not _plateaued(ended.history[:-1], 5)  # and not one step sooner
+    # the price: the best answer to an unreachable goal is a little further off
+    assert kept_on.position_error < ended.position_error < 1.02 * kept_on.position_error
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ik.InputError, match="plateau_steps"):
+            ik.solve(ARM, out_of_reach, plateau_steps=bad)

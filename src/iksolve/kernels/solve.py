@@ -5,10 +5,14 @@ Python (`iksolve.solve`) only packs arrays and reads the answer. Parameter vecto
 ``fparams``: tolerance [units], angle tolerance [rad], max step for rotations [rad], max step
 for translations [units], rest weight, damping [units], time limit [s], min progress
 (relative cost decrease that counts), pinv cut (relative singular value), SDLS gamma max [rad],
-target clamp [units] (largest position error a step aims to remove, inf: off).
+target clamp [units] (largest position error a step aims to remove, inf: off), seed turn
+weight [units^2] (what a squared angle counts for against squared distances when restarts
+pick the stored configurations nearest the goals).
 
 ``iparams``: method, max iterations per attempt, restarts, seed, stall iterations (steps
-without progress before `local_minimum`), CG iterations.
+without progress before `local_minimum`), CG iterations, plateau steps (an attempt also
+stops at `local_minimum` when its best cost has not fallen by `PLATEAU_DROP` within that
+many steps, or within `PLATEAU_STEPS_PUSHING` while a DOF pushes against a limit; 0: off).
 
 ``info`` out: status, iterations, restarts used, history length, singular flag, and 1 when
 the answer meets the tolerances (0 otherwise); ``errors_out`` (ng, 2): position and angle
@@ -43,8 +47,10 @@ from .unmanaged import unmanaged, view_of
 
 CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
 (F_TOL, F_ANGLE_TOL, F_STEP_ROT, F_STEP_TRANS, F_REST, F_DAMPING, F_TIME, F_PROGRESS,
- F_PINV_CUT, F_GAMMA, F_TARGET_CLAMP) = range(11)
-I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG = range(6)
+ F_PINV_CUT, F_GAMMA, F_TARGET_CLAMP, F_SEED_TURN) = range(12)
+I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG, I_PLATEAU = range(7)
+PLATEAU_DROP = 0.1  # relative fall of an attempt's best cost that counts as getting closer
+PLATEAU_STEPS_PUSHING = 2
 _LM_MAX_DAMPING = 1e10
 _AT_LIMIT = 1e-12
 
@@ -196,13 +202,14 @@ def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
 
 
 @njit(cache=True)
-def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
-                    goal_flt: np.ndarray) -> np.ndarray:
+def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
+                    turn_weight: float) -> np.ndarray:
     """(K,) how far each stored configuration's frames are from the goals.
 
     Per position or pose goal, the squared distance of its point to the target; per
-    orientation or pose goal, half the squared Frobenius distance of the rotations (about
-    the squared angle); each times the squared weight. Aim and distance goals add nothing.
+    orientation or pose goal, `turn_weight` times half the squared Frobenius distance of
+    the rotations (about the squared angle); each times the goal's squared weight. Aim and
+    distance goals add nothing.
     """
     out = np.zeros(seed_world.shape[0])
     for g in range(goal_int.shape[0]):  # goal by goal: its numbers stay in registers
@@ -224,7 +231,7 @@ def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray,
                 for r in range(3):
                     for c in range(3):
                         d = goal_flt[g, 6 + 3 * r + c] - seed_world[k, frame, r, c]
-                        total += 0.5 * d * d
+                        total += (0.5 * turn_weight) * d * d
             out[k] += w2 * total
     return out
 
@@ -424,7 +431,8 @@ def _solve_in(
             q[:] = q0
         else:
             if attempt == 1 and seed_q.shape[0] > 0:
-                seed_gap = _seed_distances(seed_world, goal_int, goal_flt)
+                seed_gap = _seed_distances(seed_world, goal_int, goal_flt,
+                                           fparams[F_SEED_TURN])
             if attempt <= seed_q.shape[0]:
                 nearest = np.argmin(seed_gap)
                 seed_gap[nearest] = np.inf
@@ -451,6 +459,8 @@ def _solve_in(
         damping_sq = fparams[F_DAMPING] ** 2
         status = MAX_ITERATIONS
         stall = 0
+        attempt_best = cost  # for the plateau rule
+        since_best = 0
         if hist_len < history.shape[0]:
             history[hist_len, 0] = cost
             history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
@@ -477,6 +487,7 @@ def _solve_in(
                     e_step[r] = e[r]
             for v in range(nv):
                 locked[v] = 0
+            pushing = False  # a DOF pushes against its limit in this step
             for _pass in range(3):
                 if _pass > 0:  # a DOF pushed against its limit: its column leaves the step
                     for v in range(nv):
@@ -506,6 +517,7 @@ def _solve_in(
                             or (q[qi] >= upper[qi] - _AT_LIMIT and dq[v] > 0.0)):
                         locked[v] = 1
                         newly = True
+                        pushing = True
                 if not newly:
                     break
             if not _all_finite(dq):  # a numerically failed step is never taken
@@ -546,7 +558,16 @@ def _solve_in(
                 history[hist_len, 0] = cost
                 history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
                 hist_len += 1
-            if stall >= iparams[I_STALL] or damping_sq > _LM_MAX_DAMPING:
+            if cost < (1.0 - PLATEAU_DROP) * attempt_best:
+                attempt_best = cost
+                since_best = 0
+            else:
+                since_best += 1
+            plateau = iparams[I_PLATEAU]
+            if plateau > 0 and pushing:
+                plateau = min(plateau, PLATEAU_STEPS_PUSHING)
+            if (stall >= iparams[I_STALL] or damping_sq > _LM_MAX_DAMPING
+                    or 0 < plateau <= since_best):
                 status = LOCAL_MINIMUM
                 break
         done = converged(errors, goal_flt, tol, angle_tol)

@@ -35,10 +35,12 @@ def _parameters(model: Model, options: Options, method: str) -> tuple[np.ndarray
         np.inf if options.time_limit is None else options.time_limit, options.min_progress,
         options.pinv_cut, options.sdls_gamma,
         np.inf if options.target_clamp is None else options.target_clamp,
+        (model.characteristic_length / 3.0) ** 2,
     ])
     iparams = np.array([
         METHODS[method], options.max_iterations, options.restarts, options.seed,
         options.stall_iterations, options.cg_iterations or model.dof_count,
+        options.plateau_steps,
     ], dtype=np.int64)
     return fparams, iparams
 

@@ -25,7 +25,8 @@ class Options:
         time_limit: wall-time budget of the whole solve [s] (None: unlimited).
         restarts: restarts after a failed attempt. The compiled methods start them from
             stored random configurations (`Model.restart_seeds`), those whose frames lie
-            nearest the goals first; the other families from random configurations.
+            nearest the goals first (a turn of 1 rad counts like an offset of a third of
+            `Model.characteristic_length`); the other families from random configurations.
         seed: seed of the restart configurations.
         max_step: largest change of a rotational DOF per step [rad]; translational DOFs get
             ``max_step * model.characteristic_length``.
@@ -39,6 +40,12 @@ class Options:
         min_progress: relative cost decrease below which a step counts as no progress.
         stall_iterations: steps without progress before stopping at a local minimum (a step
             lm refuses does not count: it raises the damping, and a damping above 1e10 stops).
+        plateau_steps: the compiled methods also stop an attempt at a local minimum when its
+            best cost has not fallen by 10% within this many steps (within 2 while a DOF
+            pushes against a limit), so a restart comes sooner (the closest answer to an
+            unreachable goal may end a little further off); 0: off; None: 5 for dls,
+            pinv, inverse and cg, off for lm (whose refused steps hold the cost while its
+            damping adapts) and for sdls and transpose (which close in slowly).
         pinv_cut: singular values below ``pinv_cut * s_max`` are ignored by pinv.
         sdls_gamma: SDLS's largest joint change per step [rad].
         cg_iterations: conjugate-gradient iterations per step (None: number of DOFs).
@@ -68,6 +75,7 @@ class Options:
     damping: float | None = None
     min_progress: float = 1e-6
     stall_iterations: int = 3
+    plateau_steps: int | None = None
     pinv_cut: float = 1e-4
     sdls_gamma: float = np.pi / 4
     cg_iterations: int | None = None
@@ -88,6 +96,8 @@ class Options:
         out = cls(**options)  # type: ignore[arg-type]
         if out.max_iterations is None:
             out = replace(out, max_iterations=30 if method in _FAST_METHODS else 50)
+        if out.plateau_steps is None:
+            out = replace(out, plateau_steps=5 if method in _PLATEAU_METHODS else 0)
         out.check()
         return out
 
@@ -118,7 +128,8 @@ class Options:
             if value is not None:
                 _positive(name, value, allow_zero=True)
         _positive("rest_weight", self.rest_weight, allow_zero=True)
-        for name in ("max_iterations", "restarts", "seed", "stall_iterations"):
+        for name in ("max_iterations", "restarts", "seed", "stall_iterations",
+                     "plateau_steps"):
             _integer(name, getattr(self, name), minimum=1 if name == "max_iterations" else 0)
         if self.cg_iterations is not None:
             _integer("cg_iterations", self.cg_iterations, minimum=1)
@@ -153,3 +164,4 @@ def stiffness_of(model: Model, choice: str | np.ndarray) -> np.ndarray:
 
 _OPTION_NAMES = frozenset(f.name for f in fields(Options))
 _FAST_METHODS = frozenset(("dls", "lm", "pinv", "inverse", "cg"))
+_PLATEAU_METHODS = frozenset(("dls", "pinv", "inverse", "cg"))
