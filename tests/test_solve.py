@@ -445,3 +445,21 @@ def test_an_attempt_that_stops_closing_in_ends_early():
     for bad in (-1, 2.5, True):
         with pytest.raises(ik.InputError, match="plateau_steps"):
             ik.solve(ARM, out_of_reach, plateau_steps=bad)
+
+
+def test_restart_order_distances_match_the_stored_frames():
+    from iksolve.goals import encode_goals
+    from iksolve.kernels.solve import _seed_distances
+
+    configs, world = ARM.restart_seeds(0)
+    flange = ARM.frame_index("flange")
+    target = ARM.fk(ARM.random_configuration(9))["flange"]
+    goals = [ik.Pose("flange", target, weight=2.0), ik.Position("link3", (0.1, 0.2, 0.3))]
+    turn = 0.25
+    got = _seed_distances(ARM._restart_table(0)[2], *encode_goals(ARM, goals), turn)
+    link3 = ARM.frame_index("link3")
+    expected = 4.0 * (np.sum((world[:, flange, :3, 3] - target[:3, 3]) ** 2, axis=1)
+                      + turn * 0.5 * np.sum((world[:, flange, :3, :3] - target[:3, :3]) ** 2,
+                                            axis=(1, 2)))
+    expected += np.sum((world[:, link3, :3, 3] - (0.1, 0.2, 0.3)) ** 2, axis=1)
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-14)

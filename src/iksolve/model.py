@@ -190,7 +190,7 @@ class Model:
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
         self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
-        self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._goal_ints: dict[tuple[int, int, int], np.ndarray] = {}  # (1, 3) per goal kind
 
     # ----------------------------------------------------------------- flattening
@@ -486,8 +486,16 @@ class Model:
         The restarts of the compiled solvers start from these, nearest to the goals first.
         Drawn from ``default_rng([seed, 0x5EED])`` (not the stream of ``default_rng(seed)``)
         and built once per seed (about 25 ms for 512); K = `RESTART_SEEDS`, fewer
-        for figures of many frames (the table stays under about 8 MB). Models with custom
-        joints get an empty table.
+        for figures of many frames (the table, kept in two layouts, stays under about
+        15 MB). Models with custom joints get an empty table.
+        """
+        return self._restart_table(seed)[:2]
+
+    def _restart_table(self, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`restart_seeds`, and the frames laid out for the compiled solvers' scan.
+
+        The third array (nj, 12, K) holds, per frame, the 12 entries of the top three rows
+        of its world transform, each a contiguous run over the K configurations.
         """
         table = self._seed_tables.get(seed)
         if table is None:
@@ -498,8 +506,10 @@ class Model:
             rng = np.random.default_rng([seed, _SEED_STREAM])
             configs = np.array([self.random_configuration(rng) for _ in range(count)])
             world = np.array([self.fk_array(q) for q in configs])
-            table = (configs.reshape(count, self.config_size),
-                     world.reshape(count, len(self.nodes), 4, 4))
+            world = world.reshape(count, len(self.nodes), 4, 4)
+            frames = np.ascontiguousarray(
+                world[:, :, :3, :].reshape(count, len(self.nodes), 12).transpose(1, 2, 0))
+            table = (configs.reshape(count, self.config_size), world, frames)
             if len(self._seed_tables) >= 8:
                 self._seed_tables.clear()
             self._seed_tables[seed] = table

@@ -28,7 +28,7 @@ COUNTS = 7  # leading counts of plan_int
 
 @njit(cache=True)
 def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
-                 seed_q: np.ndarray, seed_world: np.ndarray, goal_int: np.ndarray,
+                 seed_q: np.ndarray, seed_frames: np.ndarray, goal_int: np.ndarray,
                  goal_flt: np.ndarray, out: np.ndarray
                  ) -> tuple[int, int, int, int, bool, bool, float, float]:
     """`solve` from q0 (nq,) with the packed plan; arrays into out (module docstring).
@@ -72,7 +72,7 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     rows = (out.shape[0] - nq - 2 * ng) // 3
     history = view_of(out, nq + 2 * ng, (rows, 3))
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
-          quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_world, rest, scale,
+          quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_frames, rest, scale,
           step_limit, goal_int, goal_flt, fparams, iparams, out[:nq], history, info,
           errors_out)
     position, angle = max_errors(errors_out)

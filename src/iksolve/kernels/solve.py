@@ -202,37 +202,38 @@ def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
 
 
 @njit(cache=True)
-def _seed_distances(seed_world: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
+def _seed_distances(seed_frames: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
                     turn_weight: float) -> np.ndarray:
-    """(K,) how far each stored configuration's frames are from the goals.
+    """(K,) how far each stored configuration's frames (nj, 12, K) are from the goals.
 
     Per position or pose goal, the squared distance of its point to the target; per
     orientation or pose goal, `turn_weight` times half the squared Frobenius distance of
     the rotations (about the squared angle); each times the goal's squared weight. Aim and
-    distance goals add nothing.
+    distance goals add nothing. Each inner loop runs over the K configurations, whose
+    entries lie side by side (`Model._restart_table`).
     """
-    out = np.zeros(seed_world.shape[0])
-    for g in range(goal_int.shape[0]):  # goal by goal: its numbers stay in registers
+    count = seed_frames.shape[2]
+    out = np.zeros(count)
+    for g in range(goal_int.shape[0]):
         kind, frame = goal_int[g, 0], goal_int[g, 1]
         w2 = goal_flt[g, 18] ** 2
-        l0, l1, l2 = goal_flt[g, 0], goal_flt[g, 1], goal_flt[g, 2]
-        t0, t1, t2 = goal_flt[g, 3], goal_flt[g, 4], goal_flt[g, 5]
-        position = kind == POSITION or kind == POSE
-        turn = kind == ORIENTATION or kind == POSE
-        for k in range(seed_world.shape[0]):
-            total = 0.0
-            if position:
-                for r in range(3):
-                    p = (seed_world[k, frame, r, 0] * l0 + seed_world[k, frame, r, 1] * l1
-                         + seed_world[k, frame, r, 2] * l2 + seed_world[k, frame, r, 3])
-                    d = (t0 if r == 0 else (t1 if r == 1 else t2)) - p
-                    total += d * d
-            if turn:
-                for r in range(3):
-                    for c in range(3):
-                        d = goal_flt[g, 6 + 3 * r + c] - seed_world[k, frame, r, c]
-                        total += (0.5 * turn_weight) * d * d
-            out[k] += w2 * total
+        f = seed_frames[frame]
+        if kind == POSITION or kind == POSE:
+            l0, l1, l2 = goal_flt[g, 0], goal_flt[g, 1], goal_flt[g, 2]
+            for r in range(3):  # row r of the transform: entries 4r .. 4r + 3
+                target = goal_flt[g, 3 + r]
+                for k in range(count):
+                    d = target - (f[4 * r, k] * l0 + f[4 * r + 1, k] * l1
+                                  + f[4 * r + 2, k] * l2 + f[4 * r + 3, k])
+                    out[k] += w2 * (d * d)
+        if kind == ORIENTATION or kind == POSE:
+            half = 0.5 * turn_weight * w2
+            for r in range(3):
+                for c in range(3):
+                    target = goal_flt[g, 6 + 3 * r + c]
+                    for k in range(count):
+                        d = target - f[4 * r + c, k]
+                        out[k] += half * (d * d)
     return out
 
 
@@ -278,7 +279,7 @@ def solve(
     sample_lo: np.ndarray,
     sample_hi: np.ndarray,
     seed_q: np.ndarray,
-    seed_world: np.ndarray,
+    seed_frames: np.ndarray,
     rest: np.ndarray,
     scale: np.ndarray,
     step_limit: np.ndarray,
@@ -297,9 +298,10 @@ def solve(
         scale: (nv,) column scale of each DOF: 1/stiffness, 0 for frozen DOFs.
         step_limit: (nv,) largest change of each DOF per iteration (the step clamp).
         sample_lo, sample_hi: (nq,) ranges for random restarts.
-        seed_q, seed_world: (K, nq) stored configurations and their world frames
-            (K, nj, 4, 4); restarts start from them, nearest to the goals first, and draw
-            random configurations once all K are used (K may be 0).
+        seed_q, seed_frames: (K, nq) stored configurations and their world frames as
+            laid out by `Model._restart_table` (nj, 12, K); restarts start from them,
+            nearest to the goals first, and draw random configurations once all K are used
+            (K may be 0).
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
     ng, nv = goal_int.shape[0], scale.shape[0]
@@ -309,7 +311,7 @@ def solve(
                                ints[ng], ng))
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
-              seed_world, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,
+              seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,
               history, info, errors_out)
 
 
@@ -333,7 +335,7 @@ def _solve_in(
     sample_lo: np.ndarray,
     sample_hi: np.ndarray,
     seed_q: np.ndarray,
-    seed_world: np.ndarray,
+    seed_frames: np.ndarray,
     rest: np.ndarray,
     scale: np.ndarray,
     step_limit: np.ndarray,
@@ -362,7 +364,7 @@ def _solve_in(
     quat_q, quat_v = unmanaged(quat_q), unmanaged(quat_v)
     lower, upper = unmanaged(lower), unmanaged(upper)
     sample_lo, sample_hi = unmanaged(sample_lo), unmanaged(sample_hi)
-    seed_q, seed_world = unmanaged(seed_q), unmanaged(seed_world)
+    seed_q, seed_frames = unmanaged(seed_q), unmanaged(seed_frames)
     rest, scale, step_limit = unmanaged(rest), unmanaged(scale), unmanaged(step_limit)
     goal_int, goal_flt = unmanaged(goal_int), unmanaged(goal_flt)
     fparams, iparams = unmanaged(fparams), unmanaged(iparams)
@@ -431,7 +433,7 @@ def _solve_in(
             q[:] = q0
         else:
             if attempt == 1 and seed_q.shape[0] > 0:
-                seed_gap = _seed_distances(seed_world, goal_int, goal_flt,
+                seed_gap = _seed_distances(seed_frames, goal_int, goal_flt,
                                            fparams[F_SEED_TURN])
             if attempt <= seed_q.shape[0]:
                 nearest = np.argmin(seed_gap)

@@ -85,7 +85,7 @@ class Plan:
         params: the kernel's ``(fparams, iparams)``.
         history_rows: rows of history a solve may write (every step of every attempt).
         packed: the same arrays packed for `iksolve.kernels.single.solve_packed`:
-            ``(plan_int, plan_flt, seed_q, seed_world)``.
+            ``(plan_int, plan_flt, seed_q, seed_frames)``.
     """
 
     method: str
@@ -104,7 +104,7 @@ def _pack(model_arrays: tuple[np.ndarray, ...], search: tuple[np.ndarray, ...],
     """The layout of `iksolve.kernels.single` from the kernel's separate arguments."""
     (joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v, quat_q,
      quat_v, lower, upper) = model_arrays
-    sample_lo, sample_hi, seed_q, seed_world, rest, scale, step_limit = search
+    sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit = search
     fparams, iparams = params
     counts = [len(joint_int), len(prim_int), len(col_int), len(scalar_q), len(quat_q),
               len(lower), len(scale)]
@@ -112,7 +112,7 @@ def _pack(model_arrays: tuple[np.ndarray, ...], search: tuple[np.ndarray, ...],
                                scalar_q, scalar_v, quat_q, quat_v, iparams]).astype(np.int64)
     plan_flt = np.concatenate([origin.ravel(), prim_flt.ravel(), col_mult, lower, upper,
                                sample_lo, sample_hi, rest, scale, step_limit, fparams])
-    return plan_int, plan_flt, seed_q, seed_world
+    return plan_int, plan_flt, seed_q, seed_frames
 
 
 def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) -> Plan:
@@ -127,7 +127,8 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     model_arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
                     model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
                     model._quat_q, model._quat_v, model.lower, model.upper)
-    search = (*model._sample_range, *model.restart_seeds(options.seed), model._rest, scale,
+    seed_q, _, seed_frames = model._restart_table(options.seed)
+    search = (*model._sample_range, seed_q, seed_frames, model._rest, scale,
               _step_limits(model, options))
     params = _parameters(model, options, method)
     return Plan(method, options, int(np.count_nonzero(scale)),
