@@ -489,7 +489,6 @@ def _solve_in(
                     e_step[r] = e[r]
             for v in range(nv):
                 locked[v] = 0
-            pushing = False  # a DOF pushes against its limit in this step
             for _pass in range(3):
                 if _pass > 0:  # a DOF pushed against its limit: its column leaves the step
                     for v in range(nv):
@@ -519,7 +518,6 @@ def _solve_in(
                             or (q[qi] >= upper[qi] - _AT_LIMIT and dq[v] > 0.0)):
                         locked[v] = 1
                         newly = True
-                        pushing = True
                 if not newly:
                     break
             if not _all_finite(dq):  # a numerically failed step is never taken
@@ -566,8 +564,11 @@ def _solve_in(
             else:
                 since_best += 1
             plateau = iparams[I_PLATEAU]
-            if plateau > 0 and pushing:
-                plateau = min(plateau, PLATEAU_STEPS_PUSHING)
+            if plateau > PLATEAU_STEPS_PUSHING:
+                for v in range(nv):  # a DOF pushed against its limit in this step
+                    if locked[v]:
+                        plateau = PLATEAU_STEPS_PUSHING
+                        break
             if (stall >= iparams[I_STALL] or damping_sq > _LM_MAX_DAMPING
                     or 0 < plateau <= since_best):
                 status = LOCAL_MINIMUM
