@@ -456,7 +456,7 @@ def test_restart_order_distances_match_the_stored_frames():
     target = ARM.fk(ARM.random_configuration(9))["flange"]
     goals = [ik.Pose("flange", target, weight=2.0), ik.Position("link3", (0.1, 0.2, 0.3))]
     turn = 0.25
-    got = _seed_distances(ARM._restart_table(0)[2], *encode_goals(ARM, goals), turn)
+    got = _seed_distances(ARM._restart_table(0)[1], *encode_goals(ARM, goals), turn)
     link3 = ARM.frame_index("link3")
     expected = 4.0 * (np.sum((world[:, flange, :3, 3] - target[:3, 3]) ** 2, axis=1)
                       + turn * 0.5 * np.sum((world[:, flange, :3, :3] - target[:3, :3]) ** 2,

@@ -190,7 +190,7 @@ class Model:
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
         self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
-        self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._goal_ints: dict[tuple[int, int, int], np.ndarray] = {}  # (1, 3) per goal kind
 
     # ----------------------------------------------------------------- flattening
@@ -486,16 +486,23 @@ class Model:
         The restarts of the compiled solvers start from these, nearest to the goals first.
         Drawn from ``default_rng([seed, 0x5EED])`` (not the stream of ``default_rng(seed)``)
         and built once per seed (about 25 ms for 512); K = `RESTART_SEEDS`, fewer
-        for figures of many frames (the table, kept in two layouts, stays under about
-        15 MB). Models with custom joints get an empty table.
+        for figures of many frames (the table stays under about 7 MB). Models with custom
+        joints get an empty table. The world frames are rebuilt from the solvers' layout
+        (`_restart_table`) on each call.
         """
-        return self._restart_table(seed)[:2]
+        configs, frames = self._restart_table(seed)
+        nj, count = frames.shape[0], frames.shape[2]
+        world = np.zeros((count, nj, 4, 4))
+        world[:, :, :3, :] = frames.transpose(2, 0, 1).reshape(count, nj, 3, 4)
+        world[:, :, 3, 3] = 1.0
+        return configs, world
 
-    def _restart_table(self, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """`restart_seeds`, and the frames laid out for the compiled solvers' scan.
+    def _restart_table(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
+        """The stored configurations (K, nq) and their frames laid out for the solvers.
 
-        The third array (nj, 12, K) holds, per frame, the 12 entries of the top three rows
-        of its world transform, each a contiguous run over the K configurations.
+        The frames (nj, 12, K) hold, per frame, the 12 entries of the top three rows of its
+        world transform, each a contiguous run over the K configurations (the scan of the
+        restart order streams them).
         """
         table = self._seed_tables.get(seed)
         if table is None:
@@ -506,10 +513,10 @@ class Model:
             rng = np.random.default_rng([seed, _SEED_STREAM])
             configs = np.array([self.random_configuration(rng) for _ in range(count)])
             world = np.array([self.fk_array(q) for q in configs])
-            world = world.reshape(count, len(self.nodes), 4, 4)
+            top_rows = world.reshape(count, len(self.nodes), 4, 4)[:, :, :3, :]
             frames = np.ascontiguousarray(
-                world[:, :, :3, :].reshape(count, len(self.nodes), 12).transpose(1, 2, 0))
-            table = (configs.reshape(count, self.config_size), world, frames)
+                top_rows.reshape(count, len(self.nodes), 12).transpose(1, 2, 0))
+            table = (configs.reshape(count, self.config_size), frames)
             if len(self._seed_tables) >= 8:
                 self._seed_tables.clear()
             self._seed_tables[seed] = table

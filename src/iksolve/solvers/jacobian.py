@@ -127,8 +127,7 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     model_arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
                     model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
                     model._quat_q, model._quat_v, model.lower, model.upper)
-    seed_q, _, seed_frames = model._restart_table(options.seed)
-    search = (*model._sample_range, seed_q, seed_frames, model._rest, scale,
+    search = (*model._sample_range, *model._restart_table(options.seed), model._rest, scale,
               _step_limits(model, options))
     params = _parameters(model, options, method)
     return Plan(method, options, int(np.count_nonzero(scale)),

@@ -72,14 +72,19 @@ class BufferResult(Result):
         self.singular = singular
         self._layout = (buffer, nq, ng, history_rows)
 
+    def _view(self, name: str, at: int, shape: tuple[int, int]) -> np.ndarray:
+        """The attribute `name`: once made, the view of the buffer from `at` with `shape`."""
+        view = self.__dict__.get(name)
+        if view is None:
+            buffer = self._layout[0]
+            view = self.__dict__[name] = buffer[at:at + shape[0] * shape[1]].reshape(shape)
+        return view
+
     @property  # type: ignore[override]
     def goal_errors(self) -> np.ndarray:
         """(ng, 2) position and angle error per goal, -1 where not applicable."""
-        view = self.__dict__.get("goal_errors")
-        if view is None:
-            buffer, nq, ng, _ = self._layout
-            view = self.__dict__["goal_errors"] = buffer[nq:nq + 2 * ng].reshape(ng, 2)
-        return view
+        _, nq, ng, _ = self._layout
+        return self._view("goal_errors", nq, (ng, 2))
 
     @goal_errors.setter
     def goal_errors(self, value: np.ndarray) -> None:
@@ -88,12 +93,8 @@ class BufferResult(Result):
     @property  # type: ignore[override]
     def history(self) -> np.ndarray:
         """(k, 3) per step: cost 0.5*|e|^2, max position error, max angle error."""
-        view = self.__dict__.get("history")
-        if view is None:
-            buffer, nq, ng, rows = self._layout
-            at = nq + 2 * ng
-            view = self.__dict__["history"] = buffer[at:at + 3 * rows].reshape(rows, 3)
-        return view
+        _, nq, ng, rows = self._layout
+        return self._view("history", nq + 2 * ng, (rows, 3))
 
     @history.setter
     def history(self, value: np.ndarray) -> None:
