@@ -221,6 +221,11 @@ def test_remembered_options_still_take_effect_and_are_checked():
     assert ik.solve(ARM, goal, tolerance=1e-2, restarts=1).iterations == loose.iterations
     with pytest.raises(ik.InputError, match="restarts"):
         ik.solve(ARM, goal, tolerance=1e-2, restarts=True)  # True == 1, but not an integer
+    assert ik.solve(ARM, goal, tolerance=1e-2, max_iterations=50).success
+    with pytest.raises(ik.InputError, match="max_iterations"):  # equal values, other order
+        ik.solve(ARM, goal, max_iterations=50.0, tolerance=1e-2)
+    assert ik.solve(ARM, goal, stiffness="joints").success
+    assert ik.solve(ARM, goal, stiffness=np.ones(7)).success  # an array after a remembered set
     for i in range(100):  # many different option sets: the memory stays bounded
         ik.solve(ARM, goal, tolerance=1e-3 + 1e-5 * i)
     assert len(ARM._plans) <= 64

@@ -189,7 +189,9 @@ class Model:
         self._index = {n: i for i, n in enumerate(names)}
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
-        self._plans: dict[tuple, object] = {}  # solve set-ups by method and options (solvers)
+        # solve set-ups by method and options, and the last one used (`iksolve.solvers`)
+        self._plans: dict[tuple, tuple] = {}
+        self._last_setup: tuple | None = None
         self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._goal_ints: dict[tuple[int, int, int], np.ndarray] = {}  # (1, 3) per goal kind
 

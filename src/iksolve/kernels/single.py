@@ -12,7 +12,8 @@ order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), `
 ``step_limit`` (nv,) and ``fparams``. ``out`` (float64): ``q_out`` (nq,), ``errors_out``
 (ng, 2) and ``history`` (rows, 3), where rows fills the rest. The scalars of `solve`'s
 ``info`` come back as the call's value (a tuple is cheaper to hand to Python than a slice of
-``out`` read back).
+``out`` read back). Every argument is viewed without reference counting and the views go
+straight to `_solve_in`: through `solve`, with 28 counted arguments, a call cost 0.6 us more.
 """
 
 from __future__ import annotations
@@ -20,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .solve import max_errors, solve
-from .unmanaged import view_of
+from .solve import _solve_in, buffers, max_errors
+from .unmanaged import unmanaged, view_of
 
 COUNTS = 7  # leading counts of plan_int
 
@@ -37,6 +38,10 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     meets the tolerances), and the largest position and angle error over the goals (0 where
     none applies).
     """
+    # unmanaged first: every view and slice below is then free of reference counting
+    q0, plan_int, plan_flt = unmanaged(q0), unmanaged(plan_int), unmanaged(plan_flt)
+    seed_q, seed_frames = unmanaged(seed_q), unmanaged(seed_frames)
+    goal_int, goal_flt, out = unmanaged(goal_int), unmanaged(goal_flt), unmanaged(out)
     nj, nprim, nc, nscalar, nquat, nq, nv = plan_int[:COUNTS]
     at = COUNTS
     joint_int = view_of(plan_int, at, (nj, 5))
@@ -71,9 +76,10 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     errors_out = view_of(out, nq, (ng, 2))
     rows = (out.shape[0] - nq - 2 * ng) // 3
     history = view_of(out, nq + 2 * ng, (rows, 3))
-    solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
-          quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_frames, rest, scale,
-          step_limit, goal_int, goal_flt, fparams, iparams, out[:nq], history, info,
-          errors_out)
+    ints, pool = buffers(goal_int, nq, nv, nj, nc)
+    _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
+              scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
+              seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams,
+              out[:nq], history, info, errors_out)
     position, angle = max_errors(errors_out)
     return (info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position, angle)

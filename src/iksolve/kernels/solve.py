@@ -261,6 +261,16 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
             + 2 * m + 2 * nv)
 
 
+@njit(cache=True, inline="always")
+def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int,
+            nc: int) -> tuple[np.ndarray, np.ndarray]:
+    """The integer and float buffers `_solve_in` works in, the goal rows already in the first."""
+    ng = goal_int.shape[0]
+    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv, dtype=np.int64)
+    _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
+    return ints, np.empty(_pool_size(nq, nv, nj, nc, ints[ng], ng))
+
+
 @njit(cache=True)
 def solve(
     q0: np.ndarray,
@@ -304,11 +314,8 @@ def solve(
             (K may be 0).
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
-    ng, nv = goal_int.shape[0], scale.shape[0]
-    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv, dtype=np.int64)
-    _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
-    pool = np.empty(_pool_size(q0.shape[0], nv, joint_int.shape[0], col_int.shape[0],
-                               ints[ng], ng))
+    ints, pool = buffers(goal_int, q0.shape[0], scale.shape[0], joint_int.shape[0],
+                         col_int.shape[0])
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
               seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,
