@@ -201,6 +201,29 @@ def test_bad_goals_name_themselves():
         ik.solve(ARM, [])
 
 
+def test_pose_goal_row_and_checks():
+    R = Rotation.from_rotvec([0.3, -1.2, 2.0]).as_matrix()
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, (0.3, -0.1, 0.5)
+    goal = ik.Pose("flange", T, weight=2.5, point=(0.0, 0.0, 0.1))
+    expected = [0.0, 0.0, 0.1, 0.3, -0.1, 0.5, *R.ravel(), 0.0, 0.0, 0.0, 2.5, 0.0, -1.0]
+    assert goal._rows.tolist() == [expected]  # the layout of iksolve.kernels.goals
+    assert not goal.target.flags.writeable and goal.target is not T
+    for bad, match in ((np.inf, "NaN or inf"), (np.nan, "NaN or inf"), (1.001, "rotation")):
+        broken = T.copy()
+        broken[1, 1] = bad
+        with pytest.raises(ik.InputError, match=f"^target (contains|is not a) .*{match}"):
+            ik.Pose("flange", broken)
+    with pytest.raises(ik.InputError, match="target is not a rotation"):  # a reflection
+        ik.Pose("flange", np.diag([1.0, 1.0, -1.0, 1.0]))
+    with pytest.raises(ik.InputError, match="target must have shape"):
+        ik.Pose("flange", np.eye(3))
+    with pytest.raises(ik.InputError, match="weight"):
+        ik.Pose("flange", T, weight=0.0)
+    with pytest.raises(ik.InputError, match="point"):
+        ik.Pose("flange", T, point=(0.0, np.nan, 0.0))
+
+
 def test_goals_are_immutable_values():
     target = np.array([0.3, 0.0, 0.5])
     goal = ik.Position("flange", target)

@@ -14,15 +14,29 @@ from collections.abc import Sequence
 import numpy as np
 
 from .errors import InputError
+from .kernels import goals as kernel_goals
 from .model import Model
 
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
 ROWS = {POSITION: 3, ORIENTATION: 3, POSE: 6, AIM: 3, DISTANCE: 1}
-GOAL_FLOATS = 21  # layout: see kernels/goals.py (and `Goal._store`)
+GOAL_FLOATS = kernel_goals.GOAL_FLOATS  # layout: see kernels/goals.py (and `Goal._store`)
 _ZERO3 = np.zeros(3)
 _ZERO3.flags.writeable = False
 _EYE9 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 _NONE3 = [0.0, 0.0, 0.0]
+_NOT_ROTATION = "{} is not a rotation matrix (orthonormal, det +1)"
+
+
+def _array(value: Sequence[float] | np.ndarray, shape: tuple[int, ...],
+           what: str) -> np.ndarray:
+    """A float copy of `value` with `shape`; InputError naming `what` otherwise."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} must be numbers of shape {shape}, got {value!r}") from None
+    if arr.shape != shape:
+        raise InputError(f"{what} must have shape {shape}, got {arr.shape}")
+    return arr
 
 
 def _finite(value: Sequence[float] | np.ndarray, shape: tuple[int, ...],
@@ -31,12 +45,7 @@ def _finite(value: Sequence[float] | np.ndarray, shape: tuple[int, ...],
 
     Raises InputError naming `what` otherwise.
     """
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{what} must be numbers of shape {shape}, got {value!r}") from None
-    if arr.shape != shape:
-        raise InputError(f"{what} must have shape {shape}, got {arr.shape}")
+    arr = _array(value, shape, what)
     flat = arr.ravel().tolist()
     # (at this size Python beats numpy's reductions; a finite sum means finite entries, and
     # only an overflowing or non-finite sum needs the entry-by-entry look)
@@ -64,7 +73,7 @@ def _check_rotation(rows: list[float], what: str) -> None:
                  abs(a * g + b * h + c * i), abs(d * g + e * h + f * i))
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     if defect > 1e-6 or det < 0:
-        raise InputError(f"{what} is not a rotation matrix (orthonormal, det +1)")
+        raise InputError(_NOT_ROTATION.format(what))
 
 
 class Goal:
@@ -94,15 +103,24 @@ class Goal:
         The row (GOAL_FLOATS,) is laid out as `iksolve.kernels.goals` reads it; -1 last: no
         per-goal position tolerance.
         """
-        if type(effector) is not str and not isinstance(effector, int):
-            raise InputError(f"effector must be a frame name, got {effector!r}")
-        point_arr, point_list = (_ZERO3, _NONE3) if point is None else _finite(point, (3,),
-                                                                                 "point")
-        weight = _positive_weight(weight)
+        weight, point_arr, point_list = self._common(effector, weight, point)
         rows = np.array([[*point_list, *goal_point, *rotation, *goal_axis, weight,
                           goal_distance, -1.0]])  # (1, GOAL_FLOATS), never written
         self.__dict__.update(effector=effector, weight=weight, point=point_arr, **attributes,
                              _rows=rows, _encoded=None)
+
+    @staticmethod
+    def _common(effector: str, weight: float, point: Sequence[float] | None
+                ) -> tuple[float, np.ndarray, list[float]]:
+        """The checked weight, and the local point (3,) read-only and as a list.
+
+        Raises InputError for a bad effector, weight or point.
+        """
+        if type(effector) is not str and not isinstance(effector, int):
+            raise InputError(f"effector must be a frame name, got {effector!r}")
+        point_arr, point_list = (_ZERO3, _NONE3) if point is None else _finite(point, (3,),
+                                                                                 "point")
+        return _positive_weight(weight), point_arr, point_list
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"{type(self).__name__} goals are immutable; make a new one "
@@ -166,10 +184,16 @@ class Pose(Goal):
 
     def __init__(self, effector: str, target: np.ndarray, weight: float = 1.0,
                  point: Sequence[float] | None = None):
-        matrix, m = _finite(target, (4, 4), "target")
-        rows = [*m[0:3], *m[4:7], *m[8:11]]
-        _check_rotation(rows, "target")
-        self._store(effector, weight, point, [m[3], m[7], m[11]], rows, target=matrix)
+        matrix = _array(target, (4, 4), "target")
+        weight, point_arr, _ = self._common(effector, weight, point)
+        problem, rows = kernel_goals.pose_row(matrix, point_arr, weight)  # checks, compiled
+        if problem == kernel_goals.POSE_NOT_FINITE:
+            raise InputError("target contains NaN or inf")
+        if problem == kernel_goals.POSE_NOT_ROTATION:
+            raise InputError(_NOT_ROTATION.format("target"))
+        matrix.setflags(write=False)
+        self.__dict__.update(effector=effector, weight=weight, point=point_arr, target=matrix,
+                             _rows=rows, _encoded=None)
 
 
 class Aim(Goal):

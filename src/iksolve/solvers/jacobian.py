@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
+from time import perf_counter
 
 import numpy as np
 
@@ -152,20 +152,20 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
     if plan.method == "inverse" and row_count(goal_int) != plan.free:
         raise InputError(f"method 'inverse' needs a square system: {row_count(goal_int)} goal "
                          f"rows vs {plan.free} free DOFs; use 'pinv' or 'dls'")
-    start = time.perf_counter()
+    start = perf_counter()
     if plan.free == 0:  # nothing can move: the start is the answer
         errors = goal_errors(model, q0, goal_int, goal_flt)
         success = within_tolerance(errors, goal_flt, plan.options)
         return Result(q0.copy(), success, _status(1, success), 0,
                       max(float(errors[:, 0].max()), 0.0), max(float(errors[:, 1].max()), 0.0),
-                      np.zeros((0, 3)), plan.method, 0, time.perf_counter() - start, False,
+                      np.zeros((0, 3)), plan.method, 0, perf_counter() - start, False,
                       errors)
-    nq, ng = q0.shape[0], goal_int.shape[0]
+    nq, ng = len(q0), len(goal_int)  # (len is cheaper than .shape[0] in Python)
     out = np.empty(nq + 2 * ng + 3 * plan.history_rows)
     status, iterations, restarts, rows, singular, success, position, angle = (
         single.solve_packed(q0, *plan.packed, goal_int, goal_flt, out))
     return BufferResult(out, nq, ng, rows, success, _status(status, success), iterations,
-                        position, angle, plan.method, restarts, time.perf_counter() - start,
+                        position, angle, plan.method, restarts, perf_counter() - start,
                         singular)
 
 
