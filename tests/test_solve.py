@@ -201,6 +201,25 @@ def test_bad_goals_name_themselves():
         ik.solve(ARM, [])
 
 
+def test_repeated_single_goal_path_matches_the_general_one():
+    goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(11))["flange"])
+    q0 = ARM.random_configuration(12)
+    for start in (None, q0):
+        ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # remembers this set-up
+        short = ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # one goal: the short path
+        general = ik.solve(ARM, [goal], q0=start, tolerance=1e-6)  # a list: the general one
+        assert short.success and short.status == general.status
+        assert np.array_equal(short.q, general.q)
+        assert short.iterations == general.iterations and short.restarts == general.restarts
+        assert np.array_equal(short.history, general.history)
+        assert np.array_equal(short.goal_errors, general.goal_errors)
+    with pytest.raises(ik.InputError, match="q0"):  # the short path still checks q0
+        ik.solve(ARM, goal, q0=np.zeros(3), tolerance=1e-6)
+    for _ in range(2):  # remembered or not, inverse checks that its system is square
+        with pytest.raises(ik.InputError, match="square"):
+            ik.solve(ARM, goal, method="inverse")
+
+
 def test_pose_goal_row_and_checks():
     R = Rotation.from_rotvec([0.3, -1.2, 2.0]).as_matrix()
     T = np.eye(4)

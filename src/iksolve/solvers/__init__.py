@@ -15,7 +15,15 @@ from .analytic import solve_analytic
 from .ccd import solve_ccd
 from .fabrik import solve_fabrik
 from .jacobian import METHODS as JACOBIAN_METHODS
-from .jacobian import Plan, goal_errors, make_plan, solve_jacobian, solve_planned, within_tolerance
+from .jacobian import (
+    Plan,
+    goal_errors,
+    make_plan,
+    run_packed,
+    solve_jacobian,
+    solve_planned,
+    within_tolerance,
+)
 from .options import Options, stiffness_of
 from .quasi_newton import solve_lbfgsb
 from .result import STATUSES, Result
@@ -64,12 +72,27 @@ _PLAIN_VALUES = (int, float, str, bool, type(None))
 _PLAN_CACHE_SIZE = 64
 
 
-def _same_values(remembered: dict[str, object], options: dict[str, object]) -> bool:
-    """Whether the options equal remembered plain ones (an array among them never does)."""
+def _remembered_plan(model: Model, method: str, options: dict[str, object]) -> Plan | None:
+    """The last remembered set-up's plan if method and options match and it is `Plan.fast`.
+
+    None otherwise. Options match when their values are equal and of the same types
+    (True == 1 == 1.0). This check and the short path of `solve` skip `_setup`, the goal
+    encoding and `solve_planned`: a Python call costs about 0.15 us here, and they make
+    seven (about 1.8 us of a 20 us Panda solve).
+    """
+    last = model._last_setup  # (method, options, {name: type of its value}, set-up)
+    if last is None or last[0] != method or last[3][1] is None or not last[3][1].fast:
+        return None
     try:
-        return remembered == options
-    except Exception:  # an array (ambiguous truth) or any value whose == raises
-        return False
+        if last[1] != options:
+            return None
+    except Exception:  # an array among the options (ambiguous truth), or a failing ==
+        return None
+    kinds = last[2]
+    for name, value in options.items():
+        if type(value) is not kinds[name]:
+            return None
+    return last[3][1]  # type: ignore[no-any-return]
 
 
 def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Options, Plan | None]:
@@ -77,17 +100,9 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
 
     Raises InputError for an unknown method or a bad option. Remembered per model when
     every option value is a plain number, string or None (the usual case), so a repeated
-    solve skips the checks. The last remembered set-up is tried first: comparing dicts is
-    cheaper than building a key (1.4 -> 0.7 us).
+    solve skips the checks. The last one used is also kept as ``model._last_setup``:
+    (method, options, {name: type of its value}, set-up), which `solve` tries first.
     """
-    last = model._last_setup  # (method, options, {name: type of its value}, set-up)
-    if last is not None and last[0] == method and _same_values(last[1], options):
-        kinds = last[2]  # equal values can differ in type (True == 1 == 1.0): those differ
-        for name, value in options.items():
-            if type(value) is not kinds[name]:
-                break
-        else:
-            return last[3]  # type: ignore[no-any-return]
     key = (method, *[(name, type(value), value) for name, value in options.items()])
     try:
         cached = model._plans.get(key)
@@ -179,6 +194,15 @@ def solve(
     """
     if not isinstance(model, Model):
         raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
+    if (isinstance(goals, Goal) and active is None and base is None and not frozen
+            and not separate):  # the hot path of a repeated solve: straight to the kernel
+        fast = _remembered_plan(model, method, options)
+        if fast is not None:
+            encoded = goals._encoded  # (`Goal.kernel_arrays` inline when known: 0.3 us less)
+            goal_int = (encoded[1] if encoded is not None and encoded[0] is model
+                        else goals.kernel_arrays(model)[0])
+            start = model._rest_start if q0 is None else model.clamp_start(q0, "q0")
+            return run_packed(fast, start, goal_int, goals._rows)
     opts, plan = _setup(model, method, options)
     goal_int, goal_flt = encode_goals(model, goals)
     if (plan is not None and plan.direct and active is None and base is None and not frozen

@@ -79,6 +79,8 @@ class Plan:
         options: the checked options.
         free: number of DOFs the solve may move (scale > 0).
         direct: True when `iksolve.solve` may run the plan as it is (no fallback, no camera).
+        fast: True when one goal may go straight to `run_packed`: direct, a DOF free to move,
+            and not `inverse` (whose system must first be checked square).
         model_arrays: the kernel's model arguments, ``joint_int`` to ``upper``.
         search: the kernel's arguments ``sample_lo`` to ``step_limit`` (restart ranges and
             seeds, rest pose, column scale, step clamp).
@@ -92,6 +94,7 @@ class Plan:
     options: Options
     free: int
     direct: bool
+    fast: bool
     model_arrays: tuple[np.ndarray, ...]
     search: tuple[np.ndarray, ...]
     params: tuple[np.ndarray, np.ndarray]
@@ -130,9 +133,11 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     search = (*model._sample_range, *model._restart_table(options.seed), model._rest, scale,
               _step_limits(model, options))
     params = _parameters(model, options, method)
-    return Plan(method, options, int(np.count_nonzero(scale)),
-                options.fallback is None and options.camera is None, model_arrays, search,
-                params, (options.max_iterations + 1) * (options.restarts + 1),
+    free = int(np.count_nonzero(scale))
+    direct = options.fallback is None and options.camera is None
+    return Plan(method, options, free, direct, direct and free > 0 and method != "inverse",
+                model_arrays, search, params,
+                (options.max_iterations + 1) * (options.restarts + 1),
                 _pack(model_arrays, search, params))
 
 
@@ -152,14 +157,21 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
     if plan.method == "inverse" and row_count(goal_int) != plan.free:
         raise InputError(f"method 'inverse' needs a square system: {row_count(goal_int)} goal "
                          f"rows vs {plan.free} free DOFs; use 'pinv' or 'dls'")
-    start = perf_counter()
     if plan.free == 0:  # nothing can move: the start is the answer
+        start = perf_counter()
         errors = goal_errors(model, q0, goal_int, goal_flt)
         success = within_tolerance(errors, goal_flt, plan.options)
         return Result(q0.copy(), success, _status(1, success), 0,
                       max(float(errors[:, 0].max()), 0.0), max(float(errors[:, 1].max()), 0.0),
                       np.zeros((0, 3)), plan.method, 0, perf_counter() - start, False,
                       errors)
+    return run_packed(plan, q0, goal_int, goal_flt)
+
+
+def run_packed(plan: Plan, q0: np.ndarray, goal_int: np.ndarray,
+               goal_flt: np.ndarray) -> BufferResult:
+    """The compiled loop of `plan` from q0 (nq,), unchecked: for a plan that is `Plan.fast`."""
+    start = perf_counter()
     nq, ng = len(q0), len(goal_int)  # (len is cheaper than .shape[0] in Python)
     out = np.empty(nq + 2 * ng + 3 * plan.history_rows)
     status, iterations, restarts, rows, singular, success, position, angle = (
