@@ -220,6 +220,14 @@ def test_repeated_single_goal_path_matches_the_general_one():
             ik.solve(ARM, goal, method="inverse")
 
 
+def test_a_kept_result_holds_only_what_it_reports():
+    for seed in range(20):  # some need restarts
+        goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(seed))["flange"])
+        result = ik.solve(ARM, goal, tolerance=1e-6)
+        assert len(result.history) == result.iterations + result.restarts + 1
+        assert result.q.base.size == ARM.config_size + 2 + 3 * len(result.history)
+
+
 def test_pose_goal_row_and_checks():
     R = Rotation.from_rotvec([0.3, -1.2, 2.0]).as_matrix()
     T = np.eye(4)
@@ -228,6 +236,11 @@ def test_pose_goal_row_and_checks():
     expected = [0.0, 0.0, 0.1, 0.3, -0.1, 0.5, *R.ravel(), 0.0, 0.0, 0.0, 2.5, 0.0, -1.0]
     assert goal._rows.tolist() == [expected]  # the layout of iksolve.kernels.goals
     assert not goal.target.flags.writeable and goal.target is not T
+    same_frame = ik.Pose(ARM.frame_index("flange"), T)  # by index: the same kernel row
+    assert same_frame.kernel_arrays(ARM)[0] is goal.kernel_arrays(ARM)[0]
+    assert goal.kernel_arrays(ARM)[0].tolist() == [[ik.goals.POSE, ARM.frame_index("flange"), -1]]
+    with pytest.raises(ik.InputError, match="unknown frame"):
+        ik.Pose("flang", T).kernel_arrays(ARM)
     for bad, match in ((np.inf, "NaN or inf"), (np.nan, "NaN or inf"), (1.001, "rotation")):
         broken = T.copy()
         broken[1, 1] = bad

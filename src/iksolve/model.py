@@ -193,7 +193,8 @@ class Model:
         self._plans: dict[tuple, tuple] = {}
         self._last_setup: tuple | None = None
         self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self._goal_ints: dict[tuple[int, int, int], np.ndarray] = {}  # (1, 3) per goal kind
+        # (1, 3) kernel rows of goals, by (kind, frame, other) and by the same as names
+        self._goal_ints: dict[tuple[int, int | str, int | str | None], np.ndarray] = {}
 
     # ----------------------------------------------------------------- flattening
     def _flatten(self) -> None:

@@ -2,18 +2,21 @@
 
 Numba pays for every array argument of a call from Python (about 0.1 us each), and `solve`
 takes 28. Here the arrays that stay fixed for a model and its options travel in two packed
-vectors, and the three array outputs in one, so a call from Python passes eight arrays.
+vectors, and the three array outputs come back in one, so a call from Python passes seven
+arrays.
 
 ``plan_int`` (int64): the counts ``nj, nprim, nc, nscalar, nquat, nq, nv``, then
 ``joint_int`` (nj, 5), ``prim_int`` (nprim, 5), ``col_int`` (nc, 2), ``scalar_q``,
 ``scalar_v`` (nscalar,), ``quat_q``, ``quat_v`` (nquat,) and ``iparams``, flattened in that
 order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), ``col_mult``
 (nc,), ``lower``, ``upper``, ``sample_lo``, ``sample_hi``, ``rest`` (nq,), ``scale``,
-``step_limit`` (nv,) and ``fparams``. ``out`` (float64): ``q_out`` (nq,), ``errors_out``
-(ng, 2) and ``history`` (rows, 3), where rows fills the rest. The scalars of `solve`'s
-``info`` come back as the call's value (a tuple is cheaper to hand to Python than a slice of
-``out`` read back). Every argument is viewed without reference counting and the views go
-straight to `_solve_in`: through `solve`, with 28 counted arguments, a call cost 0.6 us more.
+``step_limit`` (nv,) and ``fparams``. The call returns ``out`` (float64): ``q_out`` (nq,),
+``errors_out`` (ng, 2) and the ``history`` rows written (rows, 3), back to back and no
+longer, so a kept `Result` holds about 0.5 kB, not the 16 kB of history room a solve may
+need. The scalars of `solve`'s ``info`` come back beside it (a tuple is cheaper to hand to
+Python than a slice of ``out`` read back). Every argument is viewed without reference
+counting and the views go straight to `_solve_in`: through `solve`, with 28 counted
+arguments, a call cost 0.6 us more.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .solve import _solve_in, buffers, max_errors
+from .solve import I_MAX_ITER, I_RESTARTS, _solve_in, buffers, max_errors
 from .unmanaged import unmanaged, view_of
 
 COUNTS = 7  # leading counts of plan_int
@@ -30,18 +33,18 @@ COUNTS = 7  # leading counts of plan_int
 @njit(cache=True)
 def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
                  seed_q: np.ndarray, seed_frames: np.ndarray, goal_int: np.ndarray,
-                 goal_flt: np.ndarray, out: np.ndarray
-                 ) -> tuple[int, int, int, int, bool, bool, float, float]:
-    """`solve` from q0 (nq,) with the packed plan; arrays into out (module docstring).
+                 goal_flt: np.ndarray
+                 ) -> tuple[np.ndarray, int, int, int, int, bool, bool, float, float]:
+    """`solve` from q0 (nq,) with the packed plan (module docstring).
 
-    Returns status, iterations, restarts used, history rows, singular, success (the answer
-    meets the tolerances), and the largest position and angle error over the goals (0 where
-    none applies).
+    Returns out, status, iterations, restarts used, history rows, singular, success (the
+    answer meets the tolerances), and the largest position and angle error over the goals
+    (0 where none applies).
     """
     # unmanaged first: every view and slice below is then free of reference counting
     q0, plan_int, plan_flt = unmanaged(q0), unmanaged(plan_int), unmanaged(plan_flt)
     seed_q, seed_frames = unmanaged(seed_q), unmanaged(seed_frames)
-    goal_int, goal_flt, out = unmanaged(goal_int), unmanaged(goal_flt), unmanaged(out)
+    goal_int, goal_flt = unmanaged(goal_int), unmanaged(goal_flt)
     nj, nprim, nc, nscalar, nquat, nq, nv = plan_int[:COUNTS]
     at = COUNTS
     joint_int = view_of(plan_int, at, (nj, 5))
@@ -73,13 +76,16 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     fparams = plan_flt[at + 2 * nv:]
     ng = goal_int.shape[0]
     info = np.zeros(6, dtype=np.int64)
-    errors_out = view_of(out, nq, (ng, 2))
-    rows = (out.shape[0] - nq - 2 * ng) // 3
-    history = view_of(out, nq + 2 * ng, (rows, 3))
-    ints, pool = buffers(goal_int, nq, nv, nj, nc)
+    room = (iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1)  # every step of every attempt
+    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, nq + 2 * ng + 3 * room)
+    full = pool[at:]  # the results go here first (a counted slice: it keeps the pool alive)
+    errors_out = view_of(full, nq, (ng, 2))
+    history = view_of(full, nq + 2 * ng, (room, 3))
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
               seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams,
-              out[:nq], history, info, errors_out)
+              full[:nq], history, info, errors_out)
     position, angle = max_errors(errors_out)
-    return (info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position, angle)
+    out = full[:nq + 2 * ng + 3 * info[3]].copy()  # the rows written, no more
+    return (out, info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position,
+            angle)

@@ -262,13 +262,17 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int,
-            nc: int) -> tuple[np.ndarray, np.ndarray]:
-    """The integer and float buffers `_solve_in` works in, the goal rows already in the first."""
+def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int,
+            extra: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """The integer and float buffers `_solve_in` works in, the goal rows already in the first.
+
+    The float buffer has `extra` floats more for the caller, from the offset returned.
+    """
     ng = goal_int.shape[0]
     ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv, dtype=np.int64)
     _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
-    return ints, np.empty(_pool_size(nq, nv, nj, nc, ints[ng], ng))
+    size = _pool_size(nq, nv, nj, nc, ints[ng], ng)
+    return ints, np.empty(size + extra), size
 
 
 @njit(cache=True)
@@ -314,8 +318,8 @@ def solve(
             (K may be 0).
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
     """
-    ints, pool = buffers(goal_int, q0.shape[0], scale.shape[0], joint_int.shape[0],
-                         col_int.shape[0])
+    ints, pool, _ = buffers(goal_int, q0.shape[0], scale.shape[0], joint_int.shape[0],
+                            col_int.shape[0], 0)
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
               seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,

@@ -172,13 +172,11 @@ def run_packed(plan: Plan, q0: np.ndarray, goal_int: np.ndarray,
                goal_flt: np.ndarray) -> BufferResult:
     """The compiled loop of `plan` from q0 (nq,), unchecked: for a plan that is `Plan.fast`."""
     start = perf_counter()
-    nq, ng = len(q0), len(goal_int)  # (len is cheaper than .shape[0] in Python)
-    out = np.empty(nq + 2 * ng + 3 * plan.history_rows)
-    status, iterations, restarts, rows, singular, success, position, angle = (
-        single.solve_packed(q0, *plan.packed, goal_int, goal_flt, out))
-    return BufferResult(out, nq, ng, rows, success, _status(status, success), iterations,
-                        position, angle, plan.method, restarts, perf_counter() - start,
-                        singular)
+    out, status, iterations, restarts, rows, singular, success, position, angle = (
+        single.solve_packed(q0, *plan.packed, goal_int, goal_flt))
+    return BufferResult(out, len(q0), len(goal_int), rows, success, _status(status, success),
+                        iterations, position, angle, plan.method, restarts,
+                        perf_counter() - start, singular)
 
 
 def _status(code: int, success: bool) -> str:
