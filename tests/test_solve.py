@@ -207,12 +207,15 @@ def test_repeated_single_goal_path_matches_the_general_one():
     for start in (None, q0):
         ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # remembers this set-up
         short = ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # one goal: the short path
-        general = ik.solve(ARM, [goal], q0=start, tolerance=1e-6)  # a list: the general one
-        assert short.success and short.status == general.status
-        assert np.array_equal(short.q, general.q)
-        assert short.iterations == general.iterations and short.restarts == general.restarts
-        assert np.array_equal(short.history, general.history)
-        assert np.array_equal(short.goal_errors, general.goal_errors)
+        listed = ik.solve(ARM, [goal], q0=start, tolerance=1e-6)  # the same system
+        general = ik.solve(ARM, goal, q0=start, tolerance=1e-6,  # the general path: a mask
+                           active=np.ones(7, dtype=bool))  # (one that frees every DOF)
+        for other in (listed, general):
+            assert short.success and short.status == other.status
+            assert np.array_equal(short.q, other.q)
+            assert short.iterations == other.iterations and short.restarts == other.restarts
+            assert np.array_equal(short.history, other.history)
+            assert np.array_equal(short.goal_errors, other.goal_errors)
     with pytest.raises(ik.InputError, match="q0"):  # the short path still checks q0
         ik.solve(ARM, goal, q0=np.zeros(3), tolerance=1e-6)
     for _ in range(2):  # remembered or not, inverse checks that its system is square

@@ -252,8 +252,8 @@ class Distance(Goal):
 def encode_goals(model: Model, goals: Goal | Sequence[Goal]) -> tuple[np.ndarray, np.ndarray]:
     """Stack goals into kernel arrays: ints (ng, 3) and floats (ng, GOAL_FLOATS).
 
-    New arrays for a list; for one goal (not in a list) its shared `Goal.kernel_arrays`,
-    which callers must not write into.
+    New arrays for a list of several; for one goal, alone or as the only item of a list, its
+    shared `Goal.kernel_arrays`, which callers must not write into.
 
     Raises:
         InputError: no goals, a non-goal in the list, or an unknown effector.
@@ -263,14 +263,16 @@ def encode_goals(model: Model, goals: Goal | Sequence[Goal]) -> tuple[np.ndarray
     items = list(goals)
     if not items:
         raise InputError("goals must contain at least one goal")
+    if len(items) == 1 and isinstance(items[0], Goal):
+        return items[0].kernel_arrays(model)
     int_rows, float_rows = [], []
     for i, goal in enumerate(items):
         if not isinstance(goal, Goal):
             raise InputError(f"goals[{i}] is not a goal: {goal!r}")
-        ints, floats = goal.encode(model)
+        ints, floats = goal.kernel_arrays(model)  # (remembered: cheaper than encode)
         int_rows.append(ints)
         float_rows.append(floats)
-    return np.array(int_rows, dtype=np.int64), np.concatenate(float_rows)
+    return np.concatenate(int_rows), np.concatenate(float_rows)
 
 
 def row_count(ints: np.ndarray) -> int:

@@ -194,6 +194,8 @@ def solve(
     """
     if not isinstance(model, Model):
         raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
+    if type(goals) is list and len(goals) == 1 and isinstance(goals[0], Goal):
+        goals = goals[0]  # the same system as the goal alone
     if (isinstance(goals, Goal) and active is None and base is None and not frozen
             and not separate):  # the hot path of a repeated solve: straight to the kernel
         fast = _remembered_plan(model, method, options)
