@@ -143,7 +143,7 @@ class Goal:
         encoded = self._encoded
         if encoded is not None and encoded[0] is model:
             return encoded[1], self._rows
-        # by frame names: a new goal on known frames skips the lookups (1.3 -> 0.7 us)
+        # by frame names: a new goal on known frames skips the lookups (1.3 -> 0.9 us)
         names = (self.kind, self.effector, self.other)
         ints = model._goal_ints.get(names) if type(self.effector) is str else None
         if ints is None:

@@ -27,8 +27,8 @@ def pose_row(matrix: np.ndarray, point: np.ndarray, weight: float) -> tuple[int,
     """A pose goal's float row (1, GOAL_FLOATS) from its target (4, 4), local point (3,).
 
     Returns POSE_OK and the row, or POSE_NOT_FINITE / POSE_NOT_ROTATION when the matrix has a
-    NaN or inf, or its 3x3 block is not orthonormal (to 1e-6) with det +1. (In Python these
-    checks and the row took about 5 us; here about 1, with the call.)
+    NaN or inf, or its 3x3 block is not orthonormal (to 1e-6) with det +1. (In Python the
+    finiteness and rotation checks and the row took about 5 us; this call takes about 2.)
     """
     row = np.zeros((1, GOAL_FLOATS))
     for i in range(4):

@@ -12,11 +12,11 @@ order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), `
 (nc,), ``lower``, ``upper``, ``sample_lo``, ``sample_hi``, ``rest`` (nq,), ``scale``,
 ``step_limit`` (nv,) and ``fparams``. The call returns ``out`` (float64): ``q_out`` (nq,),
 ``errors_out`` (ng, 2) and the ``history`` rows written (rows, 3), back to back and no
-longer, so a kept `Result` holds about 0.5 kB, not the 16 kB of history room a solve may
-need. The scalars of `solve`'s ``info`` come back beside it (a tuple is cheaper to hand to
-Python than a slice of ``out`` read back). Every argument is viewed without reference
-counting and the views go straight to `_solve_in`: through `solve`, with 28 counted
-arguments, a call cost 0.6 us more.
+longer, so a kept `Result` holds about 0.3 kB (a median Panda solve), not the 16 kB of
+history room a solve may need. The scalars of `solve`'s ``info`` come back beside it (a
+tuple is cheaper to hand to Python than a slice of ``out`` read back). Every argument is
+viewed without reference counting and the views go straight to `_solve_in`: through
+`solve`, with 28 counted arguments, a call cost 0.6 us more.
 """
 
 from __future__ import annotations

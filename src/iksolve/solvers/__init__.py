@@ -77,8 +77,8 @@ def _remembered_plan(model: Model, method: str, options: dict[str, object]) -> P
 
     None otherwise. Options match when their values are equal and of the same types
     (True == 1 == 1.0). This check and the short path of `solve` skip `_setup`, the goal
-    encoding and `solve_planned`: a Python call costs about 0.15 us here, and they make
-    seven (about 1.8 us of a 20 us Panda solve).
+    encoding and `solve_planned`, with their calls and checks: about 1 us of a 20 us Panda
+    solve on this machine (8.7 -> 7.7 us for a solve that starts at its goal).
     """
     last = model._last_setup  # (method, options, {name: type of its value}, set-up)
     if last is None or last[0] != method or last[3][1] is None or not last[3][1].fast:
