@@ -170,7 +170,10 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
 
 def run_packed(plan: Plan, q0: np.ndarray, goal_int: np.ndarray,
                goal_flt: np.ndarray) -> BufferResult:
-    """The compiled loop of `plan` from q0 (nq,), unchecked: for a plan that is `Plan.fast`."""
+    """The compiled loop of `plan` from q0 (nq,), without `solve_planned`'s checks.
+
+    For a plan that is `Plan.fast`, or one whose checks have passed.
+    """
     start = perf_counter()
     out, status, iterations, restarts, rows, singular, success, position, angle = (
         single.solve_packed(q0, *plan.packed, goal_int, goal_flt))
