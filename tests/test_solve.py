@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 import iksolve as ik
 from iksolve.figures import arm6, arm7
-from iksolve.solvers import METHOD_NAMES, STATUSES
+from iksolve.solvers import METHOD_NAMES, STATUSES, _remembered_plan
 from small_figures import two_legs
 
 ARM = arm7()
@@ -206,6 +206,7 @@ def test_repeated_single_goal_path_matches_the_general_one():
     q0 = ARM.random_configuration(12)
     for start in (None, q0):
         ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # remembers this set-up
+        assert _remembered_plan(ARM, "dls", {"tolerance": 1e-6}) is not None
         short = ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # one goal: the short path
         listed = ik.solve(ARM, [goal], q0=start, tolerance=1e-6)  # the same system
         general = ik.solve(ARM, goal, q0=start, tolerance=1e-6,  # the general path: a mask
