@@ -78,7 +78,7 @@ def _solve_args(model: ik.Model, goals: list[ik.Goal], method: str,
     plan = sj.make_plan(model, method, opts, 1.0 / stiffness_of(model, opts.stiffness))
     q0 = model.rest_pose()
     return (q0, *plan.model_arrays, *plan.search, goal_int, goal_flt, *plan.params, q0.copy(),
-            np.zeros((plan.history_rows, 3)), np.zeros(6, dtype=np.int64),
+            np.zeros((iterations + 1, 3)), np.zeros(6, dtype=np.int64),  # (one attempt)
             np.empty((goal_int.shape[0], 2)))
 
 

@@ -145,13 +145,14 @@ class Goal:
             return encoded[1], self._rows
         # by frame names: a new goal on known frames skips the lookups (1.3 -> 0.9 us)
         names = (self.kind, self.effector, self.other)
-        ints = model._goal_ints.get(names) if type(self.effector) is str else None
+        named = type(self.effector) is str and (self.other is None or type(self.other) is str)
+        ints = model._goal_ints.get(names) if named else None
         if ints is None:
             key, _ = self.encode(model)
             ints = model._goal_ints.get(key)
             if ints is None:
                 ints = model._goal_ints[key] = np.array([key], dtype=np.int64)
-            if type(self.effector) is str and (self.other is None or type(self.other) is str):
+            if named:
                 model._goal_ints[names] = ints
         self.__dict__["_encoded"] = (model, ints)  # (a cache, not a visible attribute)
         return ints, self._rows

@@ -196,8 +196,8 @@ def solve(
         raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
     if type(goals) is list and len(goals) == 1 and isinstance(goals[0], Goal):
         goals = goals[0]  # the same system as the goal alone
-    if (isinstance(goals, Goal) and active is None and base is None and not frozen
-            and not separate):  # the hot path of a repeated solve: straight to the kernel
+    every_dof = active is None and base is None and not frozen and not separate
+    if every_dof and isinstance(goals, Goal):  # a repeated solve: straight to the kernel
         fast = _remembered_plan(model, method, options)
         if fast is not None:
             encoded = goals._encoded  # (`Goal.kernel_arrays` inline when known: 0.3 us less)
@@ -207,8 +207,7 @@ def solve(
             return run_packed(fast, start, goal_int, goals._rows)
     opts, plan = _setup(model, method, options)
     goal_int, goal_flt = encode_goals(model, goals)
-    if (plan is not None and plan.direct and active is None and base is None and not frozen
-            and not separate):  # (solve_planned reads its start: the rest pose is not copied)
+    if plan is not None and plan.direct and every_dof:  # (the rest pose is read, not copied)
         start = model._rest_start if q0 is None else model.clamp_start(q0, "q0")
         return solve_planned(model, goal_int, goal_flt, start, plan)
     start = _start(model, q0)

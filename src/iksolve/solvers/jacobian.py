@@ -85,7 +85,6 @@ class Plan:
         search: the kernel's arguments ``sample_lo`` to ``step_limit`` (restart ranges and
             seeds, rest pose, column scale, step clamp).
         params: the kernel's ``(fparams, iparams)``.
-        history_rows: rows of history a solve may write (every step of every attempt).
         packed: the same arrays packed for `iksolve.kernels.single.solve_packed`:
             ``(plan_int, plan_flt, seed_q, seed_frames)``.
     """
@@ -98,7 +97,6 @@ class Plan:
     model_arrays: tuple[np.ndarray, ...]
     search: tuple[np.ndarray, ...]
     params: tuple[np.ndarray, np.ndarray]
-    history_rows: int
     packed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
@@ -136,9 +134,7 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     free = int(np.count_nonzero(scale))
     direct = options.fallback is None and options.camera is None
     return Plan(method, options, free, direct, direct and free > 0 and method != "inverse",
-                model_arrays, search, params,
-                (options.max_iterations + 1) * (options.restarts + 1),
-                _pack(model_arrays, search, params))
+                model_arrays, search, params, _pack(model_arrays, search, params))
 
 
 def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
