@@ -224,6 +224,15 @@ def test_repeated_single_goal_path_matches_the_general_one():
             ik.solve(ARM, goal, method="inverse")
 
 
+def test_methods_taking_turns_keep_their_remembered_set_ups():
+    goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(13))["flange"])
+    for method in ("dls", "lm", "dls"):
+        ik.solve(ARM, goal, method=method, tolerance=1e-7)
+    for method in ("dls", "lm"):
+        assert _remembered_plan(ARM, method, {"tolerance": 1e-7}).method == method
+    assert _remembered_plan(ARM, "lm", {"tolerance": 1e-6}) is None  # other options
+
+
 def test_a_kept_result_holds_only_what_it_reports():
     for seed in range(20):  # some need restarts
         goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(seed))["flange"])

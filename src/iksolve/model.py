@@ -189,9 +189,9 @@ class Model:
         self._index = {n: i for i, n in enumerate(names)}
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
-        # solve set-ups by method and options, and the last one used (`iksolve.solvers`)
+        # solve set-ups by method and options, and the last one used per method (`solvers`)
         self._plans: dict[tuple, tuple] = {}
-        self._last_setup: tuple | None = None
+        self._last_setups: dict[str, tuple] = {}
         self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         # (1, 3) kernel rows of goals, by (kind, frame, other) and by the same as names
         self._goal_ints: dict[tuple[int, int | str, int | str | None], np.ndarray] = {}

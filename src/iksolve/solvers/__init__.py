@@ -73,15 +73,16 @@ _PLAN_CACHE_SIZE = 64
 
 
 def _remembered_plan(model: Model, method: str, options: dict[str, object]) -> Plan | None:
-    """The last remembered set-up's plan if method and options match and it is `Plan.fast`.
+    """The plan of the last remembered set-up of `method` if the options match.
 
-    None otherwise. Options match when their values are equal and of the same types
-    (True == 1 == 1.0). This check and the short path of `solve` skip `_setup`, the goal
-    encoding and `solve_planned`, with their calls and checks: about 1 us of a 20 us Panda
-    solve on this machine (8.7 -> 7.7 us for a solve that starts at its goal).
+    None otherwise, or when the plan is not `Plan.fast`. Options match when their values are
+    equal and of the same types (True == 1 == 1.0). This check and the short path of `solve`
+    skip `_setup`, the goal encoding and `solve_planned`, with their calls and checks: about
+    1 us of a 20 us Panda solve on this machine (8.7 -> 7.7 us for a solve that starts at
+    its goal).
     """
-    last = model._last_setup  # (method, options, {name: type of its value}, set-up)
-    if last is None or last[0] != method or last[3][1] is None or not last[3][1].fast:
+    last = model._last_setups.get(method)  # (method, options, {name: type}, set-up)
+    if last is None or last[3][1] is None or not last[3][1].fast:
         return None
     try:
         if last[1] != options:
@@ -100,8 +101,9 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
 
     Raises InputError for an unknown method or a bad option. Remembered per model when
     every option value is a plain number, string or None (the usual case), so a repeated
-    solve skips the checks. The last one used is also kept as ``model._last_setup``:
-    (method, options, {name: type of its value}, set-up), which `solve` tries first.
+    solve skips the checks. The last one used per method is also kept in
+    ``model._last_setups[method]``: (method, options, {name: type of its value}, set-up),
+    which `solve` tries first (so solves that take turns between methods keep theirs).
     """
     key = (method, *[(name, type(value), value) for name, value in options.items()])
     try:
@@ -109,7 +111,7 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
     except TypeError:  # an unhashable option value (an array): never remembered
         cached = None
     if cached is not None:
-        model._last_setup = cached
+        model._last_setups[method] = cached
         return cached[3]  # type: ignore[no-any-return]
     if method not in METHOD_NAMES:
         raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
@@ -122,7 +124,7 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
     if all(type(value) in _PLAIN_VALUES for value in options.values()):
         if len(model._plans) >= _PLAN_CACHE_SIZE:
             model._plans.clear()
-        model._plans[key] = model._last_setup = (
+        model._plans[key] = model._last_setups[method] = (
             method, dict(options), {name: type(value) for name, value in options.items()},
             (opts, plan))
     return opts, plan
