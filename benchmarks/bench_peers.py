@@ -4,7 +4,11 @@ What it measures: for each robot (URDFs of ``example-robot-data``: Panda ``panda
 ``panda_hand``, UR5 ``base_link`` -> ``tool0``, xArm7 ``link_base`` -> ``link_eef``) it draws
 ``--goals`` random in-limit configurations (seeded by ``--seed``) and takes their tip poses, in
 the base link's frame, as full-pose goals. The single-solve solvers run interleaved: for each
-goal, every solver in turn, so machine load falls on all of them alike. Only the solve call is
+goal, every solver in turn, so machine load falls on all of them alike, in a new random order
+at each goal (seeded), so each solver follows each other one about equally often: one that
+follows a slow Python peer finds its code and data evicted from the CPU caches (with a fixed
+order, iksolve's first entry took 82 us median where its second took 32). Only the solve call
+is
 timed; inputs are converted to each library's types beforehand. The batched solvers (iksolve
 ``solve_batch``, pytorch-kinematics) get all goals in one timed call, ``--batch-repeats``
 times (default 5) taking turns; their goals/s uses the median call, and a note gives the
@@ -486,8 +490,10 @@ def bench_robot(chain: Chain, args: argparse.Namespace, threads: int) -> list[st
         singles = [s for s in singles if s.name.startswith(args.only)]
         batches = [b for b in batches if b.name.startswith(args.only)]
     slow_count = min(args.slow_goals or args.goals, args.goals)
+    order = np.random.default_rng(args.seed)
     for index, T in enumerate(goals):
-        for solver in singles:
+        for turn in order.permutation(len(singles)):
+            solver = singles[turn]
             if not solver.slow or index < slow_count:
                 run_single(solver, chain, T)
     load = os.getloadavg()[0]
