@@ -175,8 +175,9 @@ def _screw_targets(target: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarra
     over its weight) and d its position rows, the point moves at ``V(phi)^-1 d`` under the
     twist ``log(T_goal T^-1)`` (V: the left Jacobian of SO(3); the twist's rotation part is
     phi). A step that aims there follows the arc a turn moves the point on rather than the
-    chord: on random Panda pose goals from the rest pose, 79 -> 85% reached in the first
-    attempt. ``V^-1 = I - [phi]/2 + c [phi]^2``, ``c = (1 - (t/2) cot(t/2)) / t^2``, t = |phi|.
+    chord: of 2000 random Panda pose goals (1e-5 m, 1e-4 rad), dls's first attempt from the
+    rest pose reached 79% instead of 74%. ``V^-1 = I - [phi]/2 + c [phi]^2`` with
+    ``c = (1 - (t/2) cot(t/2)) / t^2``, t = |phi|.
     """
     for g in range(goal_int.shape[0]):
         if goal_int[g, 0] != POSE:
