@@ -281,6 +281,17 @@ def test_goals_are_immutable_values():
     assert ik.solve(ARM, goal).goal_errors.shape == (1, 2)
 
 
+def test_what_set_ups_are_made_from_cannot_be_replaced():
+    model = arm7()
+    for name in ("lower", "upper", "stiffness", "rotational", "dof_names", "nodes"):
+        with pytest.raises(AttributeError, match=f"Model.{name} is fixed"):
+            setattr(model, name, getattr(model, name))
+    with pytest.raises(ValueError, match="read-only"):
+        model.stiffness[0] = 2.0
+    model.name = "renamed"  # a label: free to change
+    assert model.name == "renamed"
+
+
 def test_remembered_options_still_take_effect_and_are_checked():
     goal = ik.Position("flange", ARM.fk(ARM.random_configuration(4))["flange"][:3, 3])
     loose = ik.solve(ARM, goal, tolerance=1e-2, restarts=1)

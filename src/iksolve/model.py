@@ -174,7 +174,21 @@ class Model:
         dof_count: nv, the length of a tangent step dq and of Jacobian rows.
         lower, upper: (nq,) coordinate limits, -inf/inf where free.
         stiffness: (nv,) per-DOF stiffness.
+
+    Frames, names, limits and stiffness are fixed once built (read-only arrays that cannot be
+    replaced either): the solvers' remembered set-ups are made from them. Build a new model
+    to change them, or pass ``stiffness=`` to a solve.
     """
+
+    _FIXED = frozenset(("nodes", "joint_names", "dof_names", "lower", "upper", "stiffness",
+                        "rotational"))
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if name in Model._FIXED and name in self.__dict__:
+            raise AttributeError(f"Model.{name} is fixed once the model is built (solve set-ups "
+                                 "are made from it); build a new model, or pass stiffness= to "
+                                 "a solve")
+        object.__setattr__(self, name, value)
 
     def __init__(self, nodes: Sequence[Node], name: str = "model"):
         self.name = name
