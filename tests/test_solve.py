@@ -387,6 +387,17 @@ def test_separate_chains_reach_each_limb(shared_data):
         ik.solve(wasp, goals, separate=True)
 
 
+def test_default_stiffness_is_the_plain_jacobian_for_newton_methods_only():
+    goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(21))["flange"])
+    for method, default in (("dls", "joints"), ("lm", "joints"), ("sdls", "bone_length")):
+        plain = ik.solve(ARM, goal, method=method, restarts=0)
+        named = ik.solve(ARM, goal, method=method, restarts=0, stiffness=default)
+        other = ik.solve(ARM, goal, method=method, restarts=0,
+                         stiffness="bone_length" if default == "joints" else "joints")
+        assert np.array_equal(plain.history, named.history)
+        assert not np.array_equal(plain.history, other.history)
+
+
 def test_stiffness_makes_a_dof_move_less():
     target = ARM.fk(ARM.random_configuration(10))["flange"][:3, 3]
     start = ARM.rest_pose()
@@ -524,8 +535,9 @@ def test_an_attempt_that_stops_closing_in_ends_early():
     assert kept_on.iterations == 200 and ended.iterations < 30
     assert _plateaued(ended.history, 2) or _plateaued(ended.history, 5)
     assert not _plateaued(ended.history[:-1], 5)  # and not one step sooner
-    # the price: the best answer to an unreachable goal is a little further off
-    assert kept_on.position_error < ended.position_error < 1.02 * kept_on.position_error
+    # the price: the best answer to an unreachable goal may end a little further off (here,
+    # with the plain Jacobian, it ends 1% closer: dls kept on drifts away again)
+    assert ended.position_error < 1.02 * kept_on.position_error
     for bad in (-1, 2.5, True):
         with pytest.raises(ik.InputError, match="plateau_steps"):
             ik.solve(ARM, out_of_reach, plateau_steps=bad)

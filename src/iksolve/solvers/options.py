@@ -57,9 +57,14 @@ class Options:
         fallback: a second method that continues from the first one's best answer when
             the first fails (not after a time limit); None: none.
         stiffness: per-DOF column scaling (a DOF's Jacobian column is divided by it, so
-            stiffer DOFs move less): "bone_length" (default) multiplies each joint's own
-            stiffness by `Model.bone_length_stiffness`; "joints" uses the joints' own
-            stiffness only; or an (nv,) array of positive values.
+            stiffer DOFs move less): "joints" uses the joints' own stiffness (1 unless a
+            joint says otherwise: the plain Jacobian, as most IK libraries use it);
+            "bone_length" multiplies it by `Model.bone_length_stiffness`, so joints that
+            swing a long lever move less and distal ones take a larger share; or an (nv,)
+            array of positive values. None: "joints" for dls, lm, pinv, inverse and cg
+            (fewer iterations on every figure measured: Panda dls 10.8 -> 10.5, a 50-DOF
+            chain's tip pose 8.6 -> 5.6), "bone_length" for the others (sdls and transpose
+            converge worse without it).
         pole: (3,) world point the knee (elbow) of an ``analytic`` two-bone solve points
             toward (the swivel); None: keep the current plane of the limb.
     """
@@ -83,7 +88,7 @@ class Options:
     camera: Camera | None = None
     pixel_tolerance: float = 1.0
     fallback: str | None = None
-    stiffness: str | np.ndarray = "bone_length"
+    stiffness: str | np.ndarray | None = None
     pole: np.ndarray | None = None
 
     @classmethod
@@ -98,6 +103,8 @@ class Options:
             out = replace(out, max_iterations=30 if method in _FAST_METHODS else 50)
         if out.plateau_steps is None:
             out = replace(out, plateau_steps=5 if method in _PLATEAU_METHODS else 0)
+        if out.stiffness is None:
+            out = replace(out, stiffness="joints" if method in _FAST_METHODS else "bone_length")
         out.check()
         return out
 
