@@ -8,8 +8,7 @@ goal, every solver in turn, so machine load falls on all of them alike, in a new
 at each goal (seeded), so each solver follows each other one about equally often: one that
 follows a slow Python peer finds its code and data evicted from the CPU caches (with a fixed
 order, iksolve's first entry took 82 us median where its second took 32). Only the solve call
-is
-timed; inputs are converted to each library's types beforehand. The batched solvers (iksolve
+is timed; inputs are converted to each library's types beforehand. The batched solvers (iksolve
 ``solve_batch``, pytorch-kinematics) get all goals in one timed call, ``--batch-repeats``
 times (default 5) taking turns; their goals/s uses the median call, and a note gives the
 spread (a batch call spans seconds, so a burst of other load on the machine can hit one call

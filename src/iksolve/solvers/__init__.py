@@ -81,19 +81,19 @@ def _remembered_plan(model: Model, method: str, options: dict[str, object]) -> P
     1 us of a 20 us Panda solve on this machine (8.7 -> 7.7 us for a solve that starts at
     its goal).
     """
-    last = model._last_setups.get(method)  # (method, options, {name: type}, set-up)
-    if last is None or last[3][1] is None or not last[3][1].fast:
+    last = model._last_setups.get(method)  # (options, {name: type of its value}, set-up)
+    if last is None or last[2][1] is None or not last[2][1].fast:
         return None
     try:
-        if last[1] != options:
+        if last[0] != options:
             return None
     except Exception:  # an array among the options (ambiguous truth), or a failing ==
         return None
-    kinds = last[2]
+    kinds = last[1]
     for name, value in options.items():
         if type(value) is not kinds[name]:
             return None
-    return last[3][1]  # type: ignore[no-any-return]
+    return last[2][1]  # type: ignore[no-any-return]
 
 
 def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Options, Plan | None]:
@@ -102,7 +102,7 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
     Raises InputError for an unknown method or a bad option. Remembered per model when
     every option value is a plain number, string or None (the usual case), so a repeated
     solve skips the checks. The last one used per method is also kept in
-    ``model._last_setups[method]``: (method, options, {name: type of its value}, set-up),
+    ``model._last_setups[method]``: (options, {name: type of its value}, set-up),
     which `solve` tries first (so solves that take turns between methods keep theirs).
     """
     key = (method, *[(name, type(value), value) for name, value in options.items()])
@@ -112,7 +112,7 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
         cached = None
     if cached is not None:
         model._last_setups[method] = cached
-        return cached[3]  # type: ignore[no-any-return]
+        return cached[2]  # type: ignore[no-any-return]
     if method not in METHOD_NAMES:
         raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
     opts = Options.from_kwargs(options, method)
@@ -125,8 +125,7 @@ def _setup(model: Model, method: str, options: dict[str, object]) -> tuple[Optio
         if len(model._plans) >= _PLAN_CACHE_SIZE:
             model._plans.clear()
         model._plans[key] = model._last_setups[method] = (
-            method, dict(options), {name: type(value) for name, value in options.items()},
-            (opts, plan))
+            dict(options), {name: type(value) for name, value in options.items()}, (opts, plan))
     return opts, plan
 
 
