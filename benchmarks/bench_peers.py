@@ -7,7 +7,11 @@ the base link's frame, as full-pose goals. The single-solve solvers run interlea
 goal, every solver in turn, so machine load falls on all of them alike, in a new random order
 at each goal (seeded), so each solver follows each other one about equally often: one that
 follows a slow Python peer finds its code and data evicted from the CPU caches (with a fixed
-order, iksolve's first entry took 82 us median where its second took 32). Only the solve call
+order, iksolve's first entry took 82 us median where its second took 32). With ``--block K``
+the solvers take turns by blocks of K goals instead (each solves K goals in a row, in a new
+random order per block): the first solve of a block meets caches the other solvers left, the
+others meet the caches of that solver's own previous solve and the success check; that is
+how a program that calls one library for many goals in a row sees it. Only the solve call
 is timed; inputs are converted to each library's types beforehand. The batched solvers (iksolve
 ``solve_batch``, pytorch-kinematics) get all goals in one timed call, ``--batch-repeats``
 times (default 5) taking turns; their goals/s uses the median call, and a note gives the
@@ -29,7 +33,7 @@ Run (peers are not dependencies of iksolve; they live in a separate venv, see
 ``benchmarks/requirements-peers.txt``)::
 
     /work/peers-venv/bin/python benchmarks/bench_peers.py [--goals N] [--robots panda,ur5,...]
-        [--slow-goals M] [--batch-repeats R] [--seed S] [--only iksolve]
+        [--slow-goals M] [--batch-repeats R] [--seed S] [--block K] [--only iksolve]
 
 Threads: the script re-runs itself with ``OPENBLAS_NUM_THREADS=1`` unless that is already
 set (the single-solve solvers run on one core); iksolve's ``solve_batch`` uses its Numba
@@ -490,14 +494,18 @@ def bench_robot(chain: Chain, args: argparse.Namespace, threads: int) -> list[st
         batches = [b for b in batches if b.name.startswith(args.only)]
     slow_count = min(args.slow_goals or args.goals, args.goals)
     order = np.random.default_rng(args.seed)
-    for index, T in enumerate(goals):
+    for first in range(0, len(goals), args.block):
+        block = range(first, min(first + args.block, len(goals)))
         for turn in order.permutation(len(singles)):
             solver = singles[turn]
-            if not solver.slow or index < slow_count:
-                run_single(solver, chain, T)
+            for index in block:
+                if not solver.slow or index < slow_count:
+                    run_single(solver, chain, goals[index])
     load = os.getloadavg()[0]
+    turns = "goal by goal" if args.block == 1 else f"in blocks of {args.block} goals"
     lines = [f"### {chain.name}: {chain.urdf.name}, {chain.base} -> {chain.tip}, "
-             f"{len(chain.joint_names)} DOF, {args.goals} goals (load average {load:.2f})",
+             f"{len(chain.joint_names)} DOF, {args.goals} goals, solvers taking turns {turns} "
+             f"(load average {load:.2f})",
              "",
              f"| {'solver':<28} | {'n':>5} | {'success %':>9} | {'median us':>10} | "
              f"{'p95 us':>10} | {'goals/s':>9} | {'claimed, failed':>15} |",
@@ -587,6 +595,9 @@ def main() -> None:
     parser.add_argument("--batch-repeats", type=int, default=5,
                         help="timed calls of each batched solver (median reported)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--block", type=int, default=1,
+                        help="goals each single solver solves in a row before the next one's "
+                             "turn (default 1: goal by goal)")
     parser.add_argument("--only", default="",
                         help="run only the solvers whose name starts with this (e.g. iksolve: "
                              "its times alone, without the peers in between)")
@@ -599,6 +610,8 @@ def main() -> None:
     unknown = [n for n in names if n not in ROBOTS]
     if unknown:
         parser.error(f"unknown robot(s) {unknown}; choose from {list(ROBOTS)}")
+    if args.block < 1:
+        parser.error(f"--block must be at least 1, got {args.block}")
     threads = os.cpu_count() or 1
     print(header(threads))
     print(f"Success: pinocchio FK of the returned q within {POSITION_TOL:g} m and "

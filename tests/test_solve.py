@@ -1,5 +1,7 @@
 """The Jacobian solvers: reachable goals reached, limits kept, honest status, repeatable."""
 
+import time
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -96,6 +98,16 @@ def test_time_limit_is_honoured():
                       time_limit=0.01)
     assert result.status == "time_limit" and not result.success
     assert result.time < 0.02
+
+
+def test_reported_time_is_the_solve_s_own():
+    goal = ik.Pose("flange", _pose_targets(ARM, "flange", 1, 3)[0])
+    ik.solve(ARM, goal)  # the set-up, then the short path
+    for _ in range(2):
+        start = time.perf_counter()
+        result = ik.solve(ARM, goal, max_iterations=200, stall_iterations=200, plateau_steps=0)
+        wall = time.perf_counter() - start
+        assert 0.0 < result.time <= wall
 
 
 def test_inverse_on_a_square_system_and_error_otherwise():

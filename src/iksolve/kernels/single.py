@@ -14,7 +14,9 @@ order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), `
 ``errors_out`` (ng, 2) and the ``history`` rows written (rows, 3), back to back and no
 longer, so a kept `Result` holds about 0.3 kB (a median Panda solve), not the 16 kB of
 history room a solve may need. The scalars of `solve`'s ``info`` come back beside it (a
-tuple is cheaper to hand to Python than a slice of ``out`` read back). Every argument is
+tuple is cheaper to hand to Python than a slice of ``out`` read back), with the status
+already made honest and the solve's own wall time, so Python neither maps the status nor
+reads a clock (two clock reads and a call cost about 0.4 us). Every argument is
 viewed without reference counting and the views go straight to `_solve_in`: through
 `solve`, with 28 counted arguments, a call cost 0.6 us more.
 """
@@ -24,23 +26,28 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .solve import I_MAX_ITER, I_RESTARTS, _solve_in, buffers, max_errors
+from .clock import monotonic_seconds
+from .solve import CONVERGED, I_MAX_ITER, I_RESTARTS, LOCAL_MINIMUM, _solve_in, buffers, max_errors
 from .unmanaged import unmanaged, view_of
 
 COUNTS = 7  # leading counts of plan_int
+INFO = 6  # entries of `solve`'s info
 
 
 @njit(cache=True)
 def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
                  seed_q: np.ndarray, seed_frames: np.ndarray, goal_int: np.ndarray,
                  goal_flt: np.ndarray
-                 ) -> tuple[np.ndarray, int, int, int, int, bool, bool, float, float]:
+                 ) -> tuple[np.ndarray, int, int, int, int, bool, bool, float, float, float]:
     """`solve` from q0 (nq,) with the packed plan (module docstring).
 
-    Returns out, status, iterations, restarts used, history rows, singular, success (the
-    answer meets the tolerances), and the largest position and angle error over the goals
-    (0 where none applies).
+    Returns out, status (``info``'s, but CONVERGED exactly when the answer meets the
+    tolerances: LOCAL_MINIMUM where ``info`` says CONVERGED and it does not), iterations,
+    restarts used, history rows, singular, success (the answer meets the tolerances), the largest
+    position and angle error over the goals (0 where none applies), and the wall time [s]
+    from this call's start to its answer.
     """
+    t_start = monotonic_seconds()
     # unmanaged first: every view and slice below is then free of reference counting
     q0, plan_int, plan_flt = unmanaged(q0), unmanaged(plan_int), unmanaged(plan_flt)
     seed_q, seed_frames = unmanaged(seed_q), unmanaged(seed_frames)
@@ -75,9 +82,9 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     step_limit = plan_flt[at + nv:at + 2 * nv]
     fparams = plan_flt[at + 2 * nv:]
     ng = goal_int.shape[0]
-    info = np.zeros(6, dtype=np.int64)
     room = (iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1)  # every step of every attempt
-    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, nq + 2 * ng + 3 * room)
+    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, nq + 2 * ng + 3 * room, INFO)
+    info = ints[ints.shape[0] - INFO:]
     full = pool[at:]  # the results go here first (a counted slice: it keeps the pool alive)
     errors_out = view_of(full, nq, (ng, 2))
     history = view_of(full, nq + 2 * ng, (room, 3))
@@ -87,5 +94,7 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
               full[:nq], history, info, errors_out)
     position, angle = max_errors(errors_out)
     out = full[:nq + 2 * ng + 3 * info[3]].copy()  # the rows written, no more
-    return (out, info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position,
-            angle)
+    success = info[5] == 1
+    status = CONVERGED if success else (LOCAL_MINIMUM if info[0] == CONVERGED else info[0])
+    return (out, status, info[1], info[2], info[3], info[4] == 1, success, position, angle,
+            monotonic_seconds() - t_start)

@@ -298,14 +298,15 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int,
-            extra: int) -> tuple[np.ndarray, np.ndarray, int]:
+def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int, extra: int,
+            extra_ints: int = 0) -> tuple[np.ndarray, np.ndarray, int]:
     """The integer and float buffers `_solve_in` works in, the goal rows already in the first.
 
-    The float buffer has `extra` floats more for the caller, from the offset returned.
+    The float buffer has `extra` floats more for the caller, from the offset returned; the
+    integer buffer `extra_ints` more, at its end.
     """
     ng = goal_int.shape[0]
-    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv, dtype=np.int64)
+    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + extra_ints, dtype=np.int64)
     _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
     size = _pool_size(nq, nv, nj, nc, ints[ng], ng)
     return ints, np.empty(size + extra), size
@@ -434,7 +435,7 @@ def _solve_in(
     v_to_q[:] = -1
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
-    locked = ints[ng + nb + 2 + nv:]  # 1: the DOF sits at a limit it is pushed against
+    locked = ints[ng + nb + 2 + nv:ng + nb + 2 + 2 * nv]  # 1: at a limit it is pushed against
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
     state = _state_size(nj, nc, m, ng)
     no_custom = view_of(pool, 0, (0, 4, 4))

@@ -13,7 +13,7 @@ from ..kernels import goals as kgoals
 from ..kernels import single, steps
 from ..model import Model
 from .options import Options
-from .result import STATUSES, BufferResult, Result
+from .result import BufferResult, Result
 
 METHODS = {"inverse": steps.INVERSE, "pinv": steps.PINV, "transpose": steps.TRANSPOSE,
            "dls": steps.DLS, "sdls": steps.SDLS, "lm": steps.LM, "cg": steps.CG}
@@ -157,7 +157,7 @@ def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: 
         start = perf_counter()
         errors = goal_errors(model, q0, goal_int, goal_flt)
         success = within_tolerance(errors, goal_flt, plan.options)
-        return Result(q0.copy(), success, _status(1, success), 0,
+        return Result(q0.copy(), success, "converged" if success else "local_minimum", 0,
                       max(float(errors[:, 0].max()), 0.0), max(float(errors[:, 1].max()), 0.0),
                       np.zeros((0, 3)), plan.method, 0, perf_counter() - start, False,
                       errors)
@@ -170,16 +170,5 @@ def run_packed(plan: Plan, q0: np.ndarray, goal_int: np.ndarray,
 
     For a plan that is `Plan.fast`, or one whose checks have passed.
     """
-    start = perf_counter()
-    out, status, iterations, restarts, rows, singular, success, position, angle = (
-        single.solve_packed(q0, *plan.packed, goal_int, goal_flt))
-    return BufferResult(out, len(q0), len(goal_int), rows, success, _status(status, success),
-                        iterations, position, angle, plan.method, restarts,
-                        perf_counter() - start, singular)
-
-
-def _status(code: int, success: bool) -> str:
-    """The honest status: "converged" exactly when the answer meets the tolerances."""
-    if success:
-        return "converged"
-    return "local_minimum" if code == 0 else STATUSES[code]
+    return BufferResult(single.solve_packed(q0, *plan.packed, goal_int, goal_flt), len(q0),
+                        len(goal_int), plan.method)

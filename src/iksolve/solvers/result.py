@@ -7,6 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 STATUSES = ("converged", "local_minimum", "max_iterations", "time_limit")
+# `iksolve.kernels.single.solve_packed`'s answer: buffer, status code, iterations, restarts,
+# history rows, singular, success, position error, angle error, time [s]
+PackedAnswer = tuple[np.ndarray, int, int, int, int, bool, bool, float, float, float]
 
 
 @dataclass
@@ -23,7 +26,8 @@ class Result:
         history: (k, 3) per step: cost 0.5*|e|^2, max position error, max angle error.
         method: the method that produced `q`.
         restarts: random restarts used (0: the first attempt answered).
-        time: wall time of the solve [s].
+        time: wall time of the solve [s]; for the compiled methods the compiled loop's own,
+            measured inside it (the Python call around it adds a few microseconds).
         singular: True when the `inverse` method met a singular Jacobian.
         goal_errors: (ng, 2) position and angle error per goal, -1 where not applicable.
     """
@@ -56,21 +60,14 @@ class BufferResult(Result):
     Assigning either replaces the view.
     """
 
-    def __init__(self, buffer: np.ndarray, nq: int, ng: int, history_rows: int,
-                 success: bool, status: str, iterations: int, position_error: float,
-                 angle_error: float, method: str, restarts: int, time: float,
-                 singular: bool) -> None:
+    def __init__(self, raw: PackedAnswer, nq: int, ng: int, method: str) -> None:
+        """From the tuple `iksolve.kernels.single.solve_packed` returns, as it is."""
+        (buffer, code, self.iterations, self.restarts, rows, self.singular, self.success,
+         self.position_error, self.angle_error, self.time) = raw
         self.q = buffer[:nq]
-        self.success = success
-        self.status = status
-        self.iterations = iterations
-        self.position_error = position_error
-        self.angle_error = angle_error
+        self.status = STATUSES[code]
         self.method = method
-        self.restarts = restarts
-        self.time = time
-        self.singular = singular
-        self._layout = (buffer, nq, ng, history_rows)
+        self._layout = (buffer, nq, ng, rows)
 
     def _view(self, name: str, at: int, shape: tuple[int, int]) -> np.ndarray:
         """The attribute `name`: once made, the view of the buffer from `at` with `shape`."""
