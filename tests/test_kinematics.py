@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import njit
 
 import iksolve as ik
+from iksolve.kernels.trig import cos_sin
 from reference import numeric_jacobian, reference_fk
 from strategies import JOINT_KINDS, random_models
 
@@ -17,6 +19,33 @@ def test_fk_matches_reference(model, seed):
     ref = reference_fk(model, q)
     for name in model.joint_names:
         np.testing.assert_allclose(fk[name], ref[name], atol=1e-12)
+
+
+@njit
+def _cos_sin_of(x):
+    out = np.empty((x.shape[0], 2))
+    for i in range(x.shape[0]):
+        out[i, 0], out[i, 1] = cos_sin(x[i])
+    return out
+
+
+@pytest.mark.parametrize("bound", [1.0, 4.0, 100.0, 1e5, 1e9])
+def test_cos_sin_is_within_two_ulp_of_numpy(bound):
+    rng = np.random.default_rng(int(bound) % 1000)
+    x = rng.uniform(-bound, bound, 200_000)
+    got = _cos_sin_of(x)
+    for k, want in enumerate((np.cos(x), np.sin(x))):
+        # ulp of the values near 1 in size; near their zeros, of 2^-53 (the reduced angle's)
+        assert np.all(np.abs(got[:, k] - want) <= 2.0 * np.spacing(np.maximum(np.abs(want), 0.5)))
+
+
+def test_cos_sin_at_quadrant_edges_and_special_values():
+    x = np.array([0.0, -0.0, np.pi / 4, np.pi / 2, -np.pi / 2, np.pi, -np.pi, 1.5 * np.pi,
+                  2 * np.pi, 1e5, -1e5, 1e5 + 1.0, 1e300])
+    got = _cos_sin_of(x)
+    np.testing.assert_allclose(got[:, 0], np.cos(x), rtol=0, atol=4.5e-16)
+    np.testing.assert_allclose(got[:, 1], np.sin(x), rtol=0, atol=4.5e-16)
+    assert np.isnan(_cos_sin_of(np.array([np.inf, -np.inf, np.nan]))).all()
 
 
 @given(random_models(), st.integers(0, 2**31))

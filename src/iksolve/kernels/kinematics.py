@@ -30,6 +30,7 @@ from .rotation import (
     quat_to_matrix_scalars,
     rotvec_from_quat_scalars,
 )
+from .trig import cos_sin
 
 # Hot-path note: in compiled code each array handed to a helper (or a view taken of one)
 # costs atomic reference-count updates, which dominate at these sizes; so the helpers below
@@ -41,8 +42,7 @@ def _axis_angle_entries(x: float, y: float, z: float,
                         angle: float) -> tuple[float, float, float, float, float, float,
                                                float, float, float]:
     """Row-major entries of Rot((x, y, z), angle) (Rodrigues)."""
-    c = np.cos(angle)
-    s = np.sin(angle)
+    c, s = cos_sin(angle)
     t = 1.0 - c
     return (c + x * x * t, x * y * t - z * s, x * z * t + y * s,
             y * x * t + z * s, c + y * y * t, y * z * t - x * s,
@@ -66,8 +66,8 @@ def _turn_about_coordinate_axis(world: np.ndarray, j: int, x: float, y: float, z
         return False
     if sign != 1.0 and sign != -1.0:
         return False
-    c = np.cos(angle)
-    s = sign * np.sin(angle)
+    c, s = cos_sin(angle)
+    s *= sign
     for r in range(3):
         ua, ub = world[j, r, a], world[j, r, b]
         world[j, r, a] = c * ua + s * ub
