@@ -43,9 +43,9 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
 
     Returns out, status (``info``'s, but CONVERGED exactly when the answer meets the
     tolerances: LOCAL_MINIMUM where ``info`` says CONVERGED and it does not), iterations,
-    restarts used, history rows, singular, success (the answer meets the tolerances), the largest
-    position and angle error over the goals (0 where none applies), and the wall time [s]
-    from this call's start to its answer.
+    restarts used, history rows, singular, success (the answer meets the tolerances), the
+    largest position and angle error over the goals (0 where none applies), and the wall
+    time [s] from this call's start to its answer.
     """
     t_start = monotonic_seconds()
     # unmanaged first: every view and slice below is then free of reference counting
