@@ -102,10 +102,9 @@ def test_time_limit_is_honoured():
 
 def test_reported_time_is_the_solve_s_own():
     goal = ik.Pose("flange", _pose_targets(ARM, "flange", 1, 3)[0])
-    ik.solve(ARM, goal)  # the set-up, then the short path
-    for _ in range(2):
+    for _ in range(2):  # the second time by the short path of a repeated solve
         start = time.perf_counter()
-        result = ik.solve(ARM, goal, max_iterations=200, stall_iterations=200, plateau_steps=0)
+        result = ik.solve(ARM, goal, restarts=3)
         wall = time.perf_counter() - start
         assert 0.0 < result.time <= wall
 
