@@ -147,14 +147,9 @@ def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
 
 
 @njit(cache=True, inline="always")
-def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
-                      rows: np.ndarray, clamp: float, out: np.ndarray) -> None:
-    """Out (m,) <- e with each goal's position part shortened to at most `clamp` (Buss).
-
-    Out may be e.
-    """
-    for r in range(e.shape[0]):
-        out[r] = e[r]
+def _clamp_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
+                    rows: np.ndarray, clamp: float) -> None:
+    """Shorten each goal's position part of e (m,) to at most `clamp` (Buss), in place."""
     for g in range(goal_int.shape[0]):
         kind = goal_int[g, 0]
         if kind == POSITION or kind == POSE:
@@ -163,7 +158,7 @@ def _clamped_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
             norm = np.sqrt(e[r0] ** 2 + e[r0 + 1] ** 2 + e[r0 + 2] ** 2)
             if norm > limit:
                 for r in range(3):
-                    out[r0 + r] *= limit / norm
+                    e[r0 + r] *= limit / norm
 
 
 @njit(cache=True, inline="always")
@@ -534,8 +529,7 @@ def _solve_in(
                 e_step[r] = e[r]
             _screw_targets(e_step, goal_int, goal_flt, rows)
             if clamping:
-                _clamped_residual(e_step, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP],
-                                  e_step)
+                _clamp_residual(e_step, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP])
             for v in range(nv):
                 locked[v] = 0
             for _pass in range(3):
