@@ -14,11 +14,10 @@ order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), `
 ``errors_out`` (ng, 2) and the ``history`` rows written (rows, 3), back to back and no
 longer, so a kept `Result` holds about 0.3 kB (a median Panda solve), not the 16 kB of
 history room a solve may need. The scalars of `solve`'s ``info`` come back beside it (a
-tuple is cheaper to hand to Python than a slice of ``out`` read back), with the status
-already made honest and the solve's own wall time, so Python neither maps the status nor
-reads a clock (two clock reads and a call cost about 0.4 us). Every argument is
-viewed without reference counting and the views go straight to `_solve_in`: through
-`solve`, with 28 counted arguments, a call cost 0.6 us more.
+tuple is cheaper to hand to Python than a slice of ``out`` read back), with the solve's own
+wall time, so Python reads no clock (two clock reads and a call cost about 0.4 us). Every
+argument is viewed without reference counting and the views go straight to `_solve_in`:
+through `solve`, with 28 counted arguments, a call cost 0.6 us more.
 """
 
 from __future__ import annotations
@@ -27,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from .clock import monotonic_seconds
-from .solve import CONVERGED, I_MAX_ITER, I_RESTARTS, LOCAL_MINIMUM, _solve_in, buffers, max_errors
+from .solve import I_MAX_ITER, I_RESTARTS, _solve_in, buffers, max_errors
 from .unmanaged import unmanaged, view_of
 
 COUNTS = 7  # leading counts of plan_int
@@ -41,9 +40,8 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
                  ) -> tuple[np.ndarray, int, int, int, int, bool, bool, float, float, float]:
     """`solve` from q0 (nq,) with the packed plan (module docstring).
 
-    Returns out, status (``info``'s, but CONVERGED exactly when the answer meets the
-    tolerances: LOCAL_MINIMUM where ``info`` says CONVERGED and it does not), iterations,
-    restarts used, history rows, singular, success (the answer meets the tolerances), the
+    Returns out, status (CONVERGED exactly when the answer meets the tolerances, as
+    `_solve_in` sets it), iterations, restarts used, history rows, singular, success, the
     largest position and angle error over the goals (0 where none applies), and the wall
     time [s] from this call's start to its answer.
     """
@@ -94,7 +92,5 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
               full[:nq], history, info, errors_out)
     position, angle = max_errors(errors_out)
     out = full[:nq + 2 * ng + 3 * info[3]].copy()  # the rows written, no more
-    success = info[5] == 1
-    status = CONVERGED if success else (LOCAL_MINIMUM if info[0] == CONVERGED else info[0])
-    return (out, status, info[1], info[2], info[3], info[4] == 1, success, position, angle,
-            monotonic_seconds() - t_start)
+    return (out, info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position,
+            angle, monotonic_seconds() - t_start)
