@@ -71,6 +71,8 @@ def test_per_target_starts():
         (np.zeros((0, 3)), {}, "empty"),
         (np.tile(np.eye(4), (2, 1, 1)) * np.array([1, 1, 2, 1])[None, :, None], {},
          "rotation"),
+        (np.stack([np.eye(4), np.eye(4).T + np.eye(4, k=-3)]), {},
+         r"targets\[1\] last row must be \(0, 0, 0, 1\)"),
         (np.zeros((2, 3)), {"method": "ccd"}, "method"),
         (np.zeros((2, 3)), {"q0": np.zeros((3, 7))}, "q0"),
         (np.zeros((2, 3)), {"tolerance": -1}, "tolerance"),

@@ -268,10 +268,22 @@ def test_pose_goal_row_and_checks():
     for bad, match in ((np.inf, "NaN or inf"), (np.nan, "NaN or inf"), (1.001, "rotation")):
         broken = T.copy()
         broken[1, 1] = bad
-        with pytest.raises(ik.InputError, match=f"^target (contains|is not a) .*{match}"):
+        message = f"^target('s 3x3 block is not a| contains) .*{match}"
+        with pytest.raises(ik.InputError, match=message):
             ik.Pose("flange", broken)
-    with pytest.raises(ik.InputError, match="target is not a rotation"):  # a reflection
+    reflection = "target's 3x3 block is not a rotation"
+    with pytest.raises(ik.InputError, match=reflection):
         ik.Pose("flange", np.diag([1.0, 1.0, -1.0, 1.0]))
+    for k, bad in ((0, 0.3), (2, -1e-5), (3, 0.999)):  # the position in the last row: transposed
+        broken = T.copy()
+        broken[3, k] = bad
+        with pytest.raises(ik.InputError, match=r"target's last row must be \(0, 0, 0, 1\)"):
+            ik.Pose("flange", broken)
+    nearly = T.copy()
+    nearly[3, 1] = 1e-9  # within 1e-6
+    assert ik.Pose("flange", nearly)._rows.tolist() == ik.Pose("flange", T)._rows.tolist()
+    with pytest.raises(ik.InputError, match="last row"):
+        ik.Pose("flange", T.T)
     with pytest.raises(ik.InputError, match="target must have shape"):
         ik.Pose("flange", np.eye(3))
     with pytest.raises(ik.InputError, match="weight"):

@@ -25,6 +25,10 @@ _ZERO3.flags.writeable = False
 _EYE9 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 _NONE3 = [0.0, 0.0, 0.0]
 _NOT_ROTATION = "{} is not a rotation matrix (orthonormal, det +1)"
+_POSE_PROBLEMS = {kernel_goals.POSE_NOT_FINITE: "target contains NaN or inf",
+                  kernel_goals.POSE_NOT_ROTATION: _NOT_ROTATION.format("target's 3x3 block"),
+                  kernel_goals.POSE_NOT_RIGID: "target's last row must be (0, 0, 0, 1) (is it "
+                                               "transposed?)"}
 
 
 def _array(value: Sequence[float] | np.ndarray, shape: tuple[int, ...],
@@ -185,22 +189,44 @@ class Orientation(Goal):
 
 
 class Pose(Goal):
-    """Reach a full world pose `target` (4x4): position of the point and orientation."""
+    """Reach a full world pose `target` (4x4, a rigid transform: last row (0, 0, 0, 1)).
+
+    The goal is the target's position for the point and its rotation for the effector.
+    """
 
     kind = POSE
 
     def __init__(self, effector: str, target: np.ndarray, weight: float = 1.0,
                  point: Sequence[float] | None = None):
-        matrix = _array(target, (4, 4), "target")
-        weight, point_arr, _ = self._common(effector, weight, point)
-        problem, rows = kernel_goals.pose_row(matrix, point_arr, weight)  # checks, compiled
-        if problem == kernel_goals.POSE_NOT_FINITE:
-            raise InputError("target contains NaN or inf")
-        if problem == kernel_goals.POSE_NOT_ROTATION:
-            raise InputError(_NOT_ROTATION.format("target"))
-        matrix.setflags(write=False)
-        self.__dict__.update(effector=effector, weight=weight, point=point_arr, target=matrix,
-                             _rows=rows, _encoded=None)
+        matrix = _array(target, (4, 4), "target")  # (a copy: the row is made from it)
+        if type(effector) is str and type(weight) is float and 0.0 < weight < math.inf and (
+                point is None):  # the usual goal, checked here: `_common` costs 0.3 us more
+            point_arr = _ZERO3
+        else:
+            weight, point_arr, _ = self._common(effector, weight, point)
+        rows = np.empty((1, GOAL_FLOATS))  # never written after this
+        problem = kernel_goals.pose_row(matrix, point_arr, weight, rows)  # checks, compiled
+        if problem:
+            raise InputError(_POSE_PROBLEMS[problem])
+        self.__dict__.update(effector=effector, weight=weight, point=point_arr, _rows=rows,
+                             _encoded=None)
+
+    @property
+    def target(self) -> np.ndarray:
+        """(4, 4) the target, read-only: made from the goal's row when first read.
+
+        (Marking an array read-only costs 0.6 us, 8 us after other code has run, and a solve
+        never reads this.) The last row is (0, 0, 0, 1), as checked to 1e-6.
+        """
+        target = self.__dict__.get("_target")
+        if target is None:
+            row = self._rows[0]
+            target = np.eye(4)
+            target[:3, :3] = row[6:15].reshape(3, 3)
+            target[:3, 3] = row[3:6]
+            target.flags.writeable = False
+            self.__dict__["_target"] = target
+        return target
 
 
 class Aim(Goal):

@@ -18,23 +18,25 @@ from .rotation import rotvec_from_matrix_scalars
 POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
 GOAL_FLOATS = 21
 _DEGENERATE = 1e-12
-POSE_OK, POSE_NOT_FINITE, POSE_NOT_ROTATION = 0, 1, 2
+POSE_OK, POSE_NOT_FINITE, POSE_NOT_ROTATION, POSE_NOT_RIGID = 0, 1, 2, 3
 _ROTATION_SLACK = 1e-6  # largest defect of R R^T from the identity that counts as a rotation
 
 
 @njit(cache=True)
-def pose_row(matrix: np.ndarray, point: np.ndarray, weight: float) -> tuple[int, np.ndarray]:
-    """A pose goal's float row (1, GOAL_FLOATS) from its target (4, 4), local point (3,).
+def pose_row(matrix: np.ndarray, point: np.ndarray, weight: float, row: np.ndarray) -> int:
+    """Write a pose goal's float row (1, GOAL_FLOATS) from its target (4, 4), local point (3,).
 
-    Returns POSE_OK and the row, or POSE_NOT_FINITE / POSE_NOT_ROTATION when the matrix has a
-    NaN or inf, or its 3x3 block is not orthonormal (to 1e-6) with det +1. (In Python the
-    finiteness and rotation checks and the row took about 5 us; this call takes about 2.)
+    Returns POSE_OK, or (leaving `row` unwritten) POSE_NOT_FINITE when the matrix has a NaN
+    or inf, POSE_NOT_ROTATION when its 3x3 block is not orthonormal (to 1e-6) with det +1,
+    POSE_NOT_RIGID when its last row is not (0, 0, 0, 1) to 1e-6. The caller makes `row`:
+    a compiled call that hands a new array back to Python costs about 0.6 us more hot and
+    9 us more right after another library's solve (the caches cold) than one that returns
+    an int, and `np.empty` costs 0.3 and 4.
     """
-    row = np.zeros((1, GOAL_FLOATS))
     for i in range(4):
         for k in range(4):
             if not np.isfinite(matrix[i, k]):
-                return POSE_NOT_FINITE, row
+                return POSE_NOT_FINITE
     a, b, c = matrix[0, 0], matrix[0, 1], matrix[0, 2]
     d, e, f = matrix[1, 0], matrix[1, 1], matrix[1, 2]
     g, h, i = matrix[2, 0], matrix[2, 1], matrix[2, 2]
@@ -43,7 +45,11 @@ def pose_row(matrix: np.ndarray, point: np.ndarray, weight: float) -> tuple[int,
                  abs(a * g + b * h + c * i), abs(d * g + e * h + f * i))
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     if defect > _ROTATION_SLACK or det < 0.0:
-        return POSE_NOT_ROTATION, row
+        return POSE_NOT_ROTATION
+    if max(abs(matrix[3, 0]), abs(matrix[3, 1]), abs(matrix[3, 2]),
+           abs(matrix[3, 3] - 1.0)) > _ROTATION_SLACK:
+        return POSE_NOT_RIGID
+    row[0, :] = 0.0
     for k in range(3):
         row[0, k] = point[k]
         row[0, 3 + k] = matrix[k, 3]
@@ -51,7 +57,7 @@ def pose_row(matrix: np.ndarray, point: np.ndarray, weight: float) -> tuple[int,
             row[0, 6 + 3 * k + col] = matrix[k, col]
     row[0, 18] = weight
     row[0, 20] = -1.0  # no per-goal position tolerance
-    return POSE_OK, row
+    return POSE_OK
 
 
 @njit(cache=True)

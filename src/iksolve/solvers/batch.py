@@ -58,13 +58,20 @@ def _targets(targets: np.ndarray) -> tuple[np.ndarray, bool]:
 
 
 def _check_rotations(poses: np.ndarray) -> None:
-    """InputError naming the first pose whose rotation block is not a rotation."""
+    """InputError naming the first pose that is not rigid, as `Pose` checks.
+
+    Rigid: the 3x3 block a rotation (orthonormal to 1e-6, det +1), the last row (0, 0, 0, 1).
+    """
     rot = poses[:, :3, :3]
     gram = np.einsum("nij,nkj->nik", rot, rot) - np.eye(3)
     bad = (np.abs(gram).max(axis=(1, 2)) > 1e-6) | (np.linalg.det(rot) < 0)
     if bad.any():
         raise InputError(f"targets[{int(np.nonzero(bad)[0][0])}] rotation is not a rotation "
                          "matrix (orthonormal, det +1)")
+    skewed = np.abs(poses[:, 3, :] - (0.0, 0.0, 0.0, 1.0)).max(axis=1) > 1e-6
+    if skewed.any():
+        raise InputError(f"targets[{int(np.nonzero(skewed)[0][0])}] last row must be "
+                         "(0, 0, 0, 1) (is it transposed?)")
 
 
 def _starts(model: Model, q0: np.ndarray | None, count: int) -> np.ndarray:
