@@ -4,8 +4,9 @@ The goal-by-goal run of ``bench_peers.py`` times iksolve's solves after the peer
 which evict iksolve's code and data from the CPU caches. This script takes that loop (the
 peers in a new random order at each Panda goal, each solve followed by the pinocchio success
 check) and after every peer's turn times one probe, chosen at random: an iksolve solve of the
-goal, a solve that starts at its goal, the packed kernel call alone, a do-nothing compiled call
-with the same arguments and results, ``np.empty(14)`` and an empty Python call. It prints each
+goal, a solve that starts at its goal, making the goal (``ik.Pose``), the packed kernel call
+alone, a do-nothing compiled call with the same arguments and result, ``np.empty(14)`` and an
+empty Python call. It prints each
 probe's median there and hot (the same calls in a loop: over all the goals for the random-goal
 solve, 200 times for the others).
 
@@ -31,9 +32,10 @@ import bench_peers as peers  # noqa: E402
 
 
 @njit(cache=False)
-def _do_nothing(q0, plan_int, plan_flt, seed_q, seed_frames, goal_int, goal_flt):  # type: ignore[no-untyped-def]
-    """The packed kernel's arguments and result shapes, and no work."""
-    return np.empty(14), 1, 2, 3, 4, True, False, 1.0, 2.0, 3.0, 4.0
+def _do_nothing(q0, plan_int, plan_flt, seed_q, seed_frames, goal_int, goal_flt, out):  # type: ignore[no-untyped-def]
+    """The packed kernel's arguments and result (its usual one: no long history), no work."""
+    history = None if out.shape[0] > 0 else np.empty(3)
+    return history, 1, 2, 3, 4, True, False, 1.0, 2.0, 3.0
 
 
 def main() -> None:
@@ -64,7 +66,8 @@ def main() -> None:
     plan = _remembered_plan(model, "dls", options)
     goal_int, goal_flt = at_goal.kernel_arrays(model)
     start = model._rest_start
-    arguments = (start, *plan.packed, goal_int, goal_flt)
+    arguments = (start, *plan.packed, goal_int, goal_flt,
+                 np.empty(single.out_size(len(start), len(goal_int))))
     _do_nothing(*arguments)
     poses = [ik.Pose(chain.tip, T) for T in goals]
     for pose in poses:
@@ -72,6 +75,7 @@ def main() -> None:
     probes: dict[str, Callable[[int], object]] = {
         "ik.solve, a random goal": lambda i: ik.solve(model, poses[i], **options),
         "ik.solve, at its goal": lambda i: ik.solve(model, at_goal, **options),
+        "ik.Pose(tip, T)": lambda i: ik.Pose(chain.tip, goals[i]),
         "packed kernel call, at goal": lambda i: single.solve_packed(*arguments),
         "do-nothing compiled call": lambda i: _do_nothing(*arguments),
         "np.empty(14)": lambda i: np.empty(14),

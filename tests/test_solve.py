@@ -10,6 +10,7 @@ from scipy.spatial.transform import Rotation
 
 import iksolve as ik
 from iksolve.figures import arm6, arm7
+from iksolve.kernels import single
 from iksolve.solvers import METHOD_NAMES, STATUSES, _remembered_plan
 from small_figures import two_legs
 
@@ -245,11 +246,22 @@ def test_methods_taking_turns_keep_their_remembered_set_ups():
 
 
 def test_a_kept_result_holds_only_what_it_reports():
-    for seed in range(20):  # some need restarts
+    kept = single.HISTORY_KEPT
+    lengths = set()
+    for seed in range(40):  # some need restarts
         goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(seed))["flange"])
-        result = ik.solve(ARM, goal, tolerance=1e-6)
-        assert len(result.history) == result.iterations + result.restarts + 1
-        assert result.q.base.size == ARM.config_size + 2 + 3 * len(result.history)
+        for options in ({"tolerance": 1e-6}, {"method": "transpose", "max_iterations": kept}):
+            result = ik.solve(ARM, goal, **options)
+            rows = len(result.history)
+            lengths.add(rows <= kept)
+            assert rows == result.iterations + result.restarts + 1
+            assert result.q.base.size == ARM.config_size + 2 + 3 * kept  # `out` as made
+            history_buffer = result.history.base
+            assert (history_buffer is result.q.base) == (rows <= kept)
+            assert history_buffer.size == (result.q.base.size if rows <= kept else 3 * rows)
+            if result.restarts == 0:  # one attempt: its last step is the answer
+                assert result.history[-1, 1] == result.position_error
+    assert lengths == {True, False}  # both kinds of history were met
 
 
 def test_pose_goal_row_and_checks():

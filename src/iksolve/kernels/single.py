@@ -10,14 +10,16 @@ arrays.
 ``scalar_v`` (nscalar,), ``quat_q``, ``quat_v`` (nquat,) and ``iparams``, flattened in that
 order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), ``col_mult``
 (nc,), ``lower``, ``upper``, ``sample_lo``, ``sample_hi``, ``rest`` (nq,), ``scale``,
-``step_limit`` (nv,) and ``fparams``. The call returns ``out`` (float64): ``q_out`` (nq,),
-``errors_out`` (ng, 2) and the ``history`` rows written (rows, 3), back to back and no
-longer, so a kept `Result` holds about 0.3 kB (a median Panda solve), not the 16 kB of
-history room a solve may need. The scalars of `solve`'s ``info`` come back beside it (a
-tuple is cheaper to hand to Python than a slice of ``out`` read back), with the solve's own
-wall time, so Python reads no clock (two clock reads and a call cost about 0.4 us). Every
-argument is viewed without reference counting and the views go straight to `_solve_in`:
-through `solve`, with 28 counted arguments, a call cost 0.6 us more.
+``step_limit`` (nv,) and ``fparams``. The caller makes ``out`` (float64, `out_size`) and the
+call writes into it ``q_out`` (nq,), ``errors_out`` (ng, 2) and the first `HISTORY_KEPT`
+``history`` rows (rows, 3), back to back; a longer history (3% of Panda solves) comes back as
+an array of its own. A compiled call that hands a new array to Python costs about 9 us more
+right after another library's solve (0.2 hot) than one that fills an array made by
+`np.empty`; and a kept `Result` holds about 0.8 kB (Panda), not the 16 kB of history room a
+solve may need. The scalars of `solve`'s ``info`` come back in the tuple, with the solve's
+own wall time, so Python reads no clock (two clock reads and a call cost about 0.4 us).
+Every argument is viewed without reference counting and the views go straight to
+`_solve_in`: through `solve`, with 28 counted arguments, a call cost 0.6 us more.
 """
 
 from __future__ import annotations
@@ -31,16 +33,24 @@ from .unmanaged import unmanaged, view_of
 
 COUNTS = 7  # leading counts of plan_int
 INFO = 6  # entries of `solve`'s info
+HISTORY_KEPT = 32  # history rows that `out` holds: 97% of Panda solves, 93% of UR5 ones
+
+
+def out_size(nq: int, ng: int) -> int:
+    """Floats of the ``out`` array of a solve of ng goals with nq joint values."""
+    return nq + 2 * ng + 3 * HISTORY_KEPT
 
 
 @njit(cache=True)
 def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
                  seed_q: np.ndarray, seed_frames: np.ndarray, goal_int: np.ndarray,
-                 goal_flt: np.ndarray
-                 ) -> tuple[np.ndarray, int, int, int, int, bool, bool, float, float, float]:
-    """`solve` from q0 (nq,) with the packed plan (module docstring).
+                 goal_flt: np.ndarray, out: np.ndarray
+                 ) -> tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float,
+                            float]:
+    """`solve` from q0 (nq,) with the packed plan into ``out`` (module docstring).
 
-    Returns out, status (CONVERGED exactly when the answer meets the tolerances, as
+    Returns the history (rows, 3) when it has more than `HISTORY_KEPT` rows (None when
+    ``out`` holds it), status (CONVERGED exactly when the answer meets the tolerances, as
     `_solve_in` sets it), iterations, restarts used, history rows, singular, success, the
     largest position and angle error over the goals (0 where none applies), and the wall
     time [s] from this call's start to its answer.
@@ -49,7 +59,7 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     # unmanaged first: every view and slice below is then free of reference counting
     q0, plan_int, plan_flt = unmanaged(q0), unmanaged(plan_int), unmanaged(plan_flt)
     seed_q, seed_frames = unmanaged(seed_q), unmanaged(seed_frames)
-    goal_int, goal_flt = unmanaged(goal_int), unmanaged(goal_flt)
+    goal_int, goal_flt, out = unmanaged(goal_int), unmanaged(goal_flt), unmanaged(out)
     nj, nprim, nc, nscalar, nquat, nq, nv = plan_int[:COUNTS]
     at = COUNTS
     joint_int = view_of(plan_int, at, (nj, 5))
@@ -81,16 +91,22 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     fparams = plan_flt[at + 2 * nv:]
     ng = goal_int.shape[0]
     room = (iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1)  # every step of every attempt
-    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, nq + 2 * ng + 3 * room, INFO)
+    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, 3 * room, INFO)
     info = ints[ints.shape[0] - INFO:]
-    full = pool[at:]  # the results go here first (a counted slice: it keeps the pool alive)
-    errors_out = view_of(full, nq, (ng, 2))
-    history = view_of(full, nq + 2 * ng, (room, 3))
+    errors_out = view_of(out, nq, (ng, 2))
+    history = view_of(pool, at, (room, 3))
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
               seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams,
-              full[:nq], history, info, errors_out)
+              out[:nq], history, info, errors_out)
     position, angle = max_errors(errors_out)
-    out = full[:nq + 2 * ng + 3 * info[3]].copy()  # the rows written, no more
-    return (out, info[0], info[1], info[2], info[3], info[4] == 1, info[5] == 1, position,
-            angle, monotonic_seconds() - t_start)
+    rows = info[3]
+    long_history = None
+    if rows <= HISTORY_KEPT:
+        kept = out[nq + 2 * ng:nq + 2 * ng + 3 * rows]
+        for k in range(3 * rows):
+            kept[k] = pool[at + k]
+    else:
+        long_history = pool[at:at + 3 * rows].copy()  # a counted copy, handed to Python
+    return (long_history, info[0], info[1], info[2], rows, info[4] == 1, info[5] == 1,
+            position, angle, monotonic_seconds() - t_start)

@@ -170,5 +170,7 @@ def run_packed(plan: Plan, q0: np.ndarray, goal_int: np.ndarray,
 
     For a plan that is `Plan.fast`, or one whose checks have passed.
     """
-    return BufferResult(single.solve_packed(q0, *plan.packed, goal_int, goal_flt), len(q0),
-                        len(goal_int), plan.method)
+    nq, ng = len(q0), len(goal_int)
+    out = np.empty(single.out_size(nq, ng))
+    return BufferResult(single.solve_packed(q0, *plan.packed, goal_int, goal_flt, out), out, nq,
+                        ng, plan.method)

@@ -7,10 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 STATUSES = ("converged", "local_minimum", "max_iterations", "time_limit")
-# `iksolve.kernels.single.solve_packed`'s answer: buffer, status code, iterations, restarts,
-# history rows, singular, success, position error, angle error, time [s]
-PackedAnswer = tuple[np.ndarray, int, int, int, int, bool, bool, float, float, float]
-
+# `iksolve.kernels.single.solve_packed`'s answer: a long history (or None), status code,
+# iterations, restarts, history rows, singular, success, position error, angle error, time [s]
+PackedAnswer = tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float, float]
 
 @dataclass
 class Result:
@@ -54,34 +53,36 @@ class Result:
 class BufferResult(Result):
     """A `Result` of the compiled loop: its arrays are views of the solve's one output buffer.
 
-    The buffer holds q (nq,), the goal errors (ng, 2) and the history (rows, 3) back to back
-    (`iksolve.kernels.single`). `history` and `goal_errors` are made when first read: a view
-    costs about a microsecond in Python, and most callers read only `q` and `success`.
+    The buffer holds q (nq,), the goal errors (ng, 2) and, when it has at most
+    `iksolve.kernels.single.HISTORY_KEPT` rows, the history (rows, 3) back to back; a longer
+    history is an array of its own. `history` and `goal_errors` are made when first read: a
+    view costs about a microsecond in Python, and most callers read only `q` and `success`.
     Assigning either replaces the view.
     """
 
-    def __init__(self, raw: PackedAnswer, nq: int, ng: int, method: str) -> None:
-        """From the tuple `iksolve.kernels.single.solve_packed` returns, as it is."""
-        (buffer, code, self.iterations, self.restarts, rows, self.singular, self.success,
+    def __init__(self, raw: PackedAnswer, buffer: np.ndarray, nq: int, ng: int,
+                 method: str) -> None:
+        """From the tuple `iksolve.kernels.single.solve_packed` returns and its ``out``."""
+        (long_history, code, self.iterations, self.restarts, rows, self.singular, self.success,
          self.position_error, self.angle_error, self.time) = raw
         self.q = buffer[:nq]
         self.status = STATUSES[code]
         self.method = method
-        self._layout = (buffer, nq, ng, rows)
+        self._layout = (buffer, long_history, nq, ng, rows)
 
-    def _view(self, name: str, at: int, shape: tuple[int, int]) -> np.ndarray:
-        """The attribute `name`: once made, the view of the buffer from `at` with `shape`."""
+    def _view(self, name: str, buffer: np.ndarray, at: int, shape: tuple[int, int]
+              ) -> np.ndarray:
+        """The attribute `name`: once made, the view of `buffer` from `at` with `shape`."""
         view = self.__dict__.get(name)
         if view is None:
-            buffer = self._layout[0]
             view = self.__dict__[name] = buffer[at:at + shape[0] * shape[1]].reshape(shape)
         return view
 
     @property  # type: ignore[override]
     def goal_errors(self) -> np.ndarray:
         """(ng, 2) position and angle error per goal, -1 where not applicable."""
-        _, nq, ng, _ = self._layout
-        return self._view("goal_errors", nq, (ng, 2))
+        buffer, _, nq, ng, _ = self._layout
+        return self._view("goal_errors", buffer, nq, (ng, 2))
 
     @goal_errors.setter
     def goal_errors(self, value: np.ndarray) -> None:
@@ -90,8 +91,10 @@ class BufferResult(Result):
     @property  # type: ignore[override]
     def history(self) -> np.ndarray:
         """(k, 3) per step: cost 0.5*|e|^2, max position error, max angle error."""
-        _, nq, ng, rows = self._layout
-        return self._view("history", nq + 2 * ng, (rows, 3))
+        buffer, long_history, nq, ng, rows = self._layout
+        if long_history is not None:
+            return self._view("history", long_history, 0, (rows, 3))
+        return self._view("history", buffer, nq + 2 * ng, (rows, 3))
 
     @history.setter
     def history(self, value: np.ndarray) -> None:
