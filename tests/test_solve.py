@@ -101,6 +101,16 @@ def test_time_limit_is_honoured():
     assert result.time < 0.02
 
 
+@pytest.mark.parametrize("method", ["dls", "ccd"])
+def test_a_time_limit_may_bound_a_solve_of_unbounded_iterations(method):
+    ik.solve(ARM, ik.Position("flange", (3.0, 0.0, 0.5)), method=method)  # loads the kernels
+    result = ik.solve(ARM, ik.Position("flange", (3.0, 0.0, 0.5)), method=method,
+                      max_iterations=10**10, restarts=10**6, min_progress=1e-300,
+                      time_limit=0.02)
+    assert result.status == "time_limit" and result.time < 0.05
+    assert 0 < len(result.history) <= single.HISTORY_CAP  # the first rows kept
+
+
 def test_reported_time_is_the_solve_s_own():
     goal = ik.Pose("flange", _pose_targets(ARM, "flange", 1, 3)[0])
     for _ in range(2):  # the second time by the short path of a repeated solve

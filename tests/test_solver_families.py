@@ -1,14 +1,18 @@
 """The Python solver families: CCD, FABRIK, the analytic two-bone limb and L-BFGS-B."""
 
+import time
+
 import numpy as np
 import pytest
 
 import iksolve as ik
+from ccd_reference import reference_sweep
 from iksolve.figures import arm7
 from iksolve.goals import encode_goals
+from iksolve.kernels import ccd as kernel_ccd
 from iksolve.solvers import STATUSES, _scale
 from iksolve.solvers.analytic import solve_analytic
-from iksolve.solvers.ccd import solve_ccd
+from iksolve.solvers.ccd import State, _Sweep, evaluate, iterate, solve_ccd
 from iksolve.solvers.fabrik import solve_fabrik
 from iksolve.solvers.jacobian import goal_errors
 from iksolve.solvers.options import Options
@@ -158,6 +162,85 @@ def test_position_goals_are_reached(method, model, effectors, count, floor):
     goal_lists = reachable(model, effectors, count, seed=7)
     rate = success_rate(method, model, goal_lists, max_iterations=200, restarts=5)
     assert rate >= floor
+
+
+def one_sweep(sweep, state, deadline=np.inf):
+    """The compiled sweep alone, from `state` (left as it is), as a new State."""
+    arrays = [a.copy() for a in (state.q, state.world, state.col_axis, state.col_point,
+                                 state.residual, state.errors)]
+    cost = kernel_ccd.ccd_sweep(*arrays, *sweep.arguments, deadline - time.perf_counter())
+    return State(*arrays, cost, state.goal_flt)
+
+
+CCD_FIGURES = [
+    (planar_arm(), ["tip"], False),
+    (ARM, ["flange"], True),
+    (two_arm_tree(), ["hand_l", "hand_r"], False),
+    (legs_on_a_free_root(), ["foot_l", "foot_r"], False),
+    (slide_and_mimic_chain(), ["tip"], False),
+    (ball_chain(), ["tip"], True),
+]
+
+
+def ccd_problems(model, effectors, pose):
+    """Encoded goals and sweeps, every other one with some DOFs frozen, and random starts."""
+    rng = np.random.default_rng(5)
+    for index, goals in enumerate(reachable(model, effectors, 6, seed=9, pose=pose)):
+        goal_int, goal_flt = encode_goals(model, goals)
+        scale = _scale(model, None, (), None, [])
+        if index % 2:  # some DOFs frozen (quaternion joints partly)
+            scale[rng.random(model.dof_count) < 0.3] = 0.0
+        yield (goal_int, goal_flt, scale, _Sweep(model, goal_int, goal_flt, scale),
+               model.random_configuration(rng))
+
+
+@pytest.mark.parametrize(("model", "effectors", "pose"), CCD_FIGURES)
+def test_the_compiled_ccd_sweep_moves_as_the_python_one(model, effectors, pose):
+    for goal_int, goal_flt, scale, sweep, q in ccd_problems(model, effectors, pose):
+        state = evaluate(model, q, goal_int, goal_flt)
+        for _ in range(3):  # from a random start, then from where each sweep left off
+            expected = reference_sweep(model, goal_int, goal_flt, scale, state)
+            state = one_sweep(sweep, state)
+            np.testing.assert_allclose(state.q, expected.q, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(state.cost, expected.cost, rtol=1e-9, atol=1e-15)
+            np.testing.assert_allclose(state.world, expected.world, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(state.residual, expected.residual, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize(("model", "effectors", "pose"), CCD_FIGURES)
+def test_a_compiled_ccd_attempt_follows_the_rules_of_iterate(model, effectors, pose):
+    rules = [Options(tolerance=1e-4, angle_tolerance=1e-3, max_iterations=60),
+             Options(max_iterations=2),  # too few
+             Options(max_iterations=60, min_progress=0.5, stall_iterations=2)]  # impatient
+    statuses = set()
+    for goal_int, goal_flt, _, sweep, q in ccd_problems(model, effectors, pose):
+        for options in rules:
+            expected = iterate(evaluate(model, q, goal_int, goal_flt), options, np.inf,
+                               lambda state, deadline, sweep=sweep: one_sweep(sweep, state))
+            got = sweep.attempt(q, options, np.inf)
+            statuses.add(got.status)
+            assert (got.status, got.iterations) == (expected.status, expected.iterations)
+            np.testing.assert_allclose(got.state.q, expected.state.q, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(np.array(got.history), np.array(expected.history),
+                                       rtol=1e-12, atol=1e-15)
+            assert got.state.cost == pytest.approx(expected.state.cost, rel=1e-12, abs=1e-18)
+    assert {"max_iterations", "local_minimum"} <= statuses
+
+
+def test_ccd_stops_at_its_deadline():
+    goals = reachable(ARM, ["flange"], 1, seed=2, pose=True)[0]
+    goal_int, goal_flt = encode_goals(ARM, goals)
+    sweep = _Sweep(ARM, goal_int, goal_flt, _scale(ARM, None, (), None, []))
+    start = evaluate(ARM, ARM.rest_pose(), goal_int, goal_flt)
+    assert np.array_equal(one_sweep(sweep, start, deadline=0.0).q, start.q)  # long past
+    assert not np.array_equal(one_sweep(sweep, start).q, start.q)
+    far_int, far_flt = encode_goals(ARM, [ik.Position("flange", (9.0, 0.0, 0.0))])
+    far = _Sweep(ARM, far_int, far_flt, _scale(ARM, None, (), None, []))
+    options = Options(max_iterations=10**6, min_progress=-1.0)  # unreachable, never stalls
+    begin = time.perf_counter()
+    attempt = far.attempt(ARM.rest_pose(), options, begin + 0.05)
+    assert attempt.status == "time_limit" and time.perf_counter() - begin < 0.2
+    assert 0 < attempt.iterations < 10**6
 
 
 def test_ccd_pose_goals_on_a_chain_with_a_quaternion_wrist():

@@ -34,6 +34,7 @@ from .unmanaged import unmanaged, view_of
 COUNTS = 7  # leading counts of plan_int
 INFO = 6  # entries of `solve`'s info
 HISTORY_KEPT = 32  # history rows that `out` holds: 97% of Panda solves, 93% of UR5 ones
+HISTORY_CAP = 100_000  # history rows a solve records at most (2.4 MB), whatever its options
 
 
 def out_size(nq: int, ng: int) -> int:
@@ -90,7 +91,8 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     step_limit = plan_flt[at + nv:at + 2 * nv]
     fparams = plan_flt[at + 2 * nv:]
     ng = goal_int.shape[0]
-    room = (iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1)  # every step of every attempt
+    # every step of every attempt, up to HISTORY_CAP (the first ones)
+    room = min((iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1), HISTORY_CAP)
     ints, pool, at = buffers(goal_int, nq, nv, nj, nc, 3 * room, INFO)
     info = ints[ints.shape[0] - INFO:]
     errors_out = view_of(out, nq, (ng, 2))

@@ -31,17 +31,17 @@ import numpy as np
 from ..errors import InputError
 from ..goals import ORIENTATION, POSE, POSITION
 from ..joints import QUATERNION, TRANSLATION
+from ..kernels import ccd as kernel_ccd
+from ..kernels.ccd import best_rotation, nearest_angle
 from ..kernels.goals import evaluate_goals, goal_rows
 from ..kernels.rotation import rotvec_from_matrix
+from ..kernels.single import HISTORY_CAP
 from ..model import Model
 from .jacobian import within_tolerance
 from .options import Options
-from .result import Result
+from .result import STATUSES, Result
 
 _TWO_PI = 2.0 * np.pi
-# Kabsch fits add this fraction of the pairs' scale toward the identity: it picks the smallest
-# rotation when the pairs leave it undetermined (one pair: the shortest arc).
-_KABSCH_BIAS = 1e-10
 
 
 # ----------------------------------------------------------------- shared plumbing
@@ -315,18 +315,6 @@ def in_limit_angle(current: float, wanted: float, lower: float, upper: float) ->
     return min(inside, key=lambda c: abs(c - current)) if inside else None
 
 
-def nearest_angle(current: float, wanted: float, lower: float, upper: float) -> float:
-    """The in-limit angle best for a cost ``-cos(angle - wanted)``, moving least from current.
-
-    A representative ``wanted + 2*pi*k`` within the limits if there is one (the nearest to
-    `current`), otherwise the limit closest to `wanted` around the circle.
-    """
-    inside = in_limit_angle(current, wanted, lower, upper)
-    if inside is not None:
-        return inside
-    return lower if np.cos(lower - wanted) >= np.cos(upper - wanted) else upper
-
-
 def correlation(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
     """``sum w a b^T`` (3, 3) of vector pairs: all a rotation fit needs to know of them.
 
@@ -349,22 +337,6 @@ def hinge_angle(axis: np.ndarray, corr: np.ndarray) -> float:
                       corr[0, 1] - corr[1, 0]])
     cosine = np.trace(corr) - axis @ corr @ axis
     return float(np.arctan2(axis @ cross, cosine))
-
-
-def best_rotation(corr: np.ndarray) -> np.ndarray:
-    """The rotation (3, 3) minimising ``sum w |R a - b|^2`` (weighted Kabsch, by SVD).
-
-    A tiny pull toward the identity picks the smallest such rotation when the pairs leave
-    it undetermined (one pair, or parallel vectors): then it is the shortest arc.
-
-    Args:
-        corr: (3, 3) the pairs' `correlation`.
-    """
-    bias = _KABSCH_BIAS * float(np.linalg.norm(corr))
-    u, _, vt = np.linalg.svd(corr.T + bias * np.eye(3))
-    if np.linalg.det(u @ vt) < 0.0:
-        u[:, 2] = -u[:, 2]
-    return u @ vt
 
 
 def turn_quaternion(model: Model, state: State, unit: Unit, rotation: np.ndarray,
@@ -415,74 +387,51 @@ def translate_unit(model: Model, state: State, unit: Unit, d: np.ndarray,
 
 
 # ----------------------------------------------------------------- CCD
-@dataclass(frozen=True)
-class _Step:
-    """A unit of a CCD sweep with the goals it moves, sliced once.
-
-    Attributes:
-        unit: the DOFs.
-        pos_int, pos_flt: encoded Position and Pose goals the unit moves.
-        pos_weight: (k,) their squared weights.
-        rot_frames: effector frames of the Orientation and Pose goals the unit moves.
-        rot_weight: (r,) half their squared weights.
-        rot_targets_t: (r, 3, 3) their target rotations, transposed.
-    """
-
-    unit: Unit
-    pos_int: np.ndarray
-    pos_flt: np.ndarray
-    pos_weight: np.ndarray
-    rot_frames: np.ndarray
-    rot_weight: np.ndarray
-    rot_targets_t: np.ndarray
-
-
 class _Sweep:
-    """One CCD sweep for fixed goals: the units in sweep order, each with its goals."""
+    """CCD sweeps for fixed goals: the units in sweep order, each with the goals it moves.
+
+    The attempts run compiled (`iksolve.kernels.ccd.ccd_attempt`, the rules of `iterate`):
+    in Python a Panda pose sweep cost about 0.5 ms, nearly all of it the small array
+    operations of each unit, and the bookkeeping around each sweep about 20 us more.
+    """
 
     def __init__(self, model: Model, goal_int: np.ndarray, goal_flt: np.ndarray,
                  scale: np.ndarray):
-        self.model, self.goal_int, self.goal_flt, self.scale = model, goal_int, goal_flt, scale
+        self.model, self.goal_int, self.goal_flt = model, goal_int, goal_flt
         moves = goal_moves(model, goal_int)
         kinds = goal_int[:, 0]
         position = (kinds == POSITION) | (kinds == POSE)
         orientation = (kinds == ORIENTATION) | (kinds == POSE)
-        weight_sq = goal_flt[:, 18] ** 2
-        self.steps = []
+        steps, step_moves = [], []
         for node in reversed(range(len(model.nodes))):
-            pos = np.flatnonzero(moves[node] & position)
-            rot = np.flatnonzero(moves[node] & orientation)
-            targets_t = goal_flt[rot, 6:15].reshape(-1, 3, 3).transpose(0, 2, 1)
-            self.steps += [_Step(unit, goal_int[pos], goal_flt[pos], weight_sq[pos],
-                                 goal_int[rot, 1], 0.5 * weight_sq[rot], targets_t)
-                           for unit in reversed(joint_units(model, node, scale))
-                           if pos.size or (rot.size and unit.kind != TRANSLATION)]
+            pos = (moves[node] & position).any()
+            rot = (moves[node] & orientation).any()
+            for unit in reversed(joint_units(model, node, scale)):
+                if pos or (rot and unit.kind != TRANSLATION):
+                    steps.append((unit.kind, unit.column, unit.coord, int(unit.dofs[0])))
+                    step_moves.append(moves[node])
+        # the kernels' arguments after the state: the model, the goals and the steps
+        self.arguments = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
+                          model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
+                          model.lower, model.upper, scale, goal_int, goal_flt,
+                          goal_rows(goal_int), np.array(steps, dtype=np.int64).reshape(-1, 4),
+                          np.array(step_moves, dtype=np.int64).reshape(-1, goal_int.shape[0]))
 
-    def __call__(self, state: State, deadline: float = np.inf) -> State:
-        """Update every unit once, deepest first; updates that raise the cost are undone."""
-        for step in self.steps:
-            if time.perf_counter() > deadline:
-                break
-            trial = evaluate(self.model, self._update(state, step), self.goal_int,
-                             self.goal_flt)
-            if trial.cost <= state.cost:
-                state = trial
-        return state
+    def attempt(self, q_start: np.ndarray, options: Options, deadline: float) -> Attempt:
+        """Sweeps from `q_start` under the rules of `iterate`; none starts after `deadline`.
 
-    def _update(self, state: State, step: _Step) -> np.ndarray:
-        """The unit's optimal step for its goals, as a new q."""
-        points = world_points(state, step.pos_int, step.pos_flt)
-        targets = step.pos_flt[:, 3:6]
-        if step.unit.kind == TRANSLATION:
-            return translate_unit(self.model, state, step.unit, targets - points,
-                                  step.pos_weight)
-        pivot = state.col_point[step.unit.column]
-        corr = correlation(points - pivot, targets - pivot, step.pos_weight)
-        if step.rot_frames.size:
-            # the frame axes R[:, k] should be T[:, k]: sum_k R[:, k] T[:, k]^T = R T^T
-            corr += np.einsum("g,gij,gjk->ik", step.rot_weight,
-                              state.world[step.rot_frames, :3, :3], step.rot_targets_t)
-        return rotate_unit(self.model, state, step.unit, corr, self.scale)
+        `deadline` is a `time.perf_counter` value.
+        """
+        state = evaluate(self.model, q_start, self.goal_int, self.goal_flt)
+        arrays = (state.q.copy(), state.world, state.col_axis, state.col_point,
+                  state.residual, state.errors)
+        history = np.empty((min(options.max_iterations + 1, HISTORY_CAP), 3))
+        code, iterations, cost = kernel_ccd.ccd_attempt(
+            *arrays, *self.arguments, deadline - time.perf_counter(), options.tolerance,
+            options.angle_tolerance, options.max_iterations, options.min_progress,
+            options.stall_iterations, history)
+        return Attempt(State(*arrays, cost, self.goal_flt), STATUSES[code], iterations,
+                       list(history[:iterations + 1]))
 
 
 def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
@@ -516,6 +465,6 @@ def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.n
     sweep = _Sweep(model, goal_int, goal_flt, scale)
 
     def attempt(q_start: np.ndarray, deadline: float) -> Attempt:
-        return iterate(evaluate(model, q_start, goal_int, goal_flt), options, deadline, sweep)
+        return sweep.attempt(q_start, options, deadline)
 
     return run_attempts(model, goal_int, goal_flt, q0, options, scale, "ccd", attempt, start)

@@ -22,7 +22,9 @@ class Result:
         iterations: steps taken over all attempts.
         position_error: largest position error over the goals at `q` [model units].
         angle_error: largest angle error over the goals at `q` [rad].
-        history: (k, 3) per step: cost 0.5*|e|^2, max position error, max angle error.
+        history: (k, 3) per step: cost 0.5*|e|^2, max position error, max angle error; the
+            start of every attempt and each step after it, at most the first 100,000 rows
+            (`iksolve.kernels.single.HISTORY_CAP`) per compiled solve or CCD attempt.
         method: the method that produced `q`.
         restarts: random restarts used (0: the first attempt answered).
         time: wall time of the solve [s]; for the compiled methods the compiled loop's own,

@@ -1,0 +1,245 @@
+"""One compiled sweep of cyclic coordinate descent (see `iksolve.solvers.ccd` for the method).
+
+A sweep visits its steps in order; each step moves one unit (a rotation or translation DOF,
+or a quaternion joint's three) to its closed-form best value for the goals it moves, with
+every other DOF held, and keeps the move only when the cost ``0.5*|e|^2`` does not rise.
+
+``steps`` (ns, 4) int64: unit kind (ROTATION, TRANSLATION or QUATERNION of
+`iksolve.joints`), its (first) Jacobian column, its q index (the quaternion's w), its
+(first) tangent index. ``moves`` (ns, ng) int64: 1 where the step's unit moves goal g's
+effector. ``state`` is the configuration and everything evaluated at it, updated in place:
+q (nq,), world (nj, 4, 4), col_axis and col_point (nc, 3), residual (m,), errors (ng, 2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..joints import QUATERNION, TRANSLATION
+from .clock import monotonic_seconds
+from .goals import ORIENTATION, POSE, POSITION, evaluate_goals
+from .kinematics import forward_kinematics, integrate
+from .rotation import rotvec_from_matrix
+
+_TWO_PI = 2.0 * np.pi
+_KABSCH_BIAS = 1e-10  # fraction of the pairs' scale added toward the identity (shortest arc)
+
+
+@njit(cache=True)
+def nearest_angle(current: float, wanted: float, lower: float, upper: float) -> float:
+    """The in-limit angle best for a cost ``-cos(angle - wanted)``, moving least from current.
+
+    A representative ``wanted + 2*pi*k`` within the limits if there is one (the nearest to
+    `current`), otherwise the limit closest to `wanted` around the circle.
+    """
+    k0 = round((current - wanted) / _TWO_PI)
+    best, found = 0.0, False
+    for k in (0, -1, 1):
+        candidate = wanted + _TWO_PI * (k0 + k)
+        if lower <= candidate <= upper and (not found or
+                                            abs(candidate - current) < abs(best - current)):
+            best, found = candidate, True
+    if found:
+        return best
+    return lower if np.cos(lower - wanted) >= np.cos(upper - wanted) else upper
+
+
+@njit(cache=True)
+def best_rotation(corr: np.ndarray) -> np.ndarray:
+    """The rotation (3, 3) minimising ``sum w |R a - b|^2`` for pairs with ``corr = sum w a b^T``.
+
+    Weighted Kabsch by SVD; a tiny pull toward the identity picks the smallest such rotation
+    when the pairs leave it undetermined (one pair, or parallel vectors): the shortest arc.
+    """
+    bias = _KABSCH_BIAS * np.sqrt(np.sum(corr * corr))
+    u, _, vt = np.linalg.svd(np.ascontiguousarray(corr.T) + bias * np.eye(3))
+    if np.linalg.det(u @ vt) < 0.0:
+        u[:, 2] = -u[:, 2]
+    return u @ vt
+
+
+@njit(cache=True)
+def _effector_point(world: np.ndarray, frame: int, goal_flt: np.ndarray, g: int) -> np.ndarray:
+    """(3,) world position of goal g's point on its effector frame."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = world[frame, i, 3]
+        for k in range(3):
+            out[i] += world[frame, i, k] * goal_flt[g, k]
+    return out
+
+
+@njit(cache=True)
+def _unit_step(s: int, steps: np.ndarray, moves: np.ndarray, goal_int: np.ndarray,
+               goal_flt: np.ndarray, lower: np.ndarray, upper: np.ndarray, scale: np.ndarray,
+               scalar_q: np.ndarray, scalar_v: np.ndarray, quat_q: np.ndarray,
+               quat_v: np.ndarray, q: np.ndarray, world: np.ndarray, col_axis: np.ndarray,
+               col_point: np.ndarray, dq: np.ndarray, out: np.ndarray) -> None:
+    """Write into `out` (nq,) the configuration after step s's best move from `q`."""
+    kind, column, coord, dof = steps[s, 0], steps[s, 1], steps[s, 2], steps[s, 3]
+    axis = col_axis[column]
+    pivot = col_point[column]
+    corr = np.zeros((3, 3))
+    shift, weights = 0.0, 0.0
+    for g in range(goal_int.shape[0]):
+        if moves[s, g] == 0:
+            continue
+        goal_kind, frame, w = goal_int[g, 0], goal_int[g, 1], goal_flt[g, 18]
+        if goal_kind == POSITION or goal_kind == POSE:
+            point = _effector_point(world, frame, goal_flt, g)
+            weight = w * w
+            if kind == TRANSLATION:
+                for i in range(3):
+                    shift += weight * (goal_flt[g, 3 + i] - point[i]) * axis[i]
+                weights += weight
+            else:  # pairs: from the pivot to the point as it is, and as wanted
+                for i in range(3):
+                    for k in range(3):
+                        corr[i, k] += weight * (point[i] - pivot[i]) * (
+                            goal_flt[g, 3 + k] - pivot[k])
+        if (goal_kind == ORIENTATION or goal_kind == POSE) and kind != TRANSLATION:
+            # the frame axes R[:, k] should be T[:, k]: sum_k R[:, k] T[:, k]^T = R T^T
+            weight = 0.5 * w * w
+            for i in range(3):
+                for k in range(3):
+                    for j in range(3):
+                        corr[i, k] += weight * world[frame, i, j] * goal_flt[g, 6 + 3 * k + j]
+    for i in range(q.shape[0]):
+        out[i] = q[i]
+    if kind == TRANSLATION:
+        if weights > 0.0:
+            out[coord] = min(max(q[coord] + shift / weights, lower[coord]), upper[coord])
+    elif kind == QUATERNION:  # the best-fit turn, as a body-frame step of the joint
+        turn = rotvec_from_matrix(best_rotation(corr))
+        dq[:] = 0.0
+        for k in range(3):
+            if scale[dof + k] > 0.0:
+                for i in range(3):
+                    dq[dof + k] += col_axis[column + k, i] * turn[i]
+        integrate(q, dq, scalar_q, scalar_v, quat_q, quat_v, out)
+    else:  # a hinge: atan2 of the pairs projected on the plane normal to the axis
+        cross_x, cross_y = corr[1, 2] - corr[2, 1], corr[2, 0] - corr[0, 2]
+        cross_z = corr[0, 1] - corr[1, 0]
+        along = 0.0
+        for i in range(3):
+            for k in range(3):
+                along += axis[i] * corr[i, k] * axis[k]
+        turn = np.arctan2(axis[0] * cross_x + axis[1] * cross_y + axis[2] * cross_z,
+                          corr[0, 0] + corr[1, 1] + corr[2, 2] - along)
+        out[coord] = nearest_angle(q[coord], q[coord] + turn, lower[coord], upper[coord])
+
+
+@njit(cache=True)
+def ccd_sweep(q: np.ndarray, world: np.ndarray, col_axis: np.ndarray, col_point: np.ndarray,
+              residual: np.ndarray, errors: np.ndarray, joint_int: np.ndarray,
+              origin: np.ndarray, prim_int: np.ndarray, prim_flt: np.ndarray,
+              scalar_q: np.ndarray, scalar_v: np.ndarray, quat_q: np.ndarray,
+              quat_v: np.ndarray, lower: np.ndarray, upper: np.ndarray, scale: np.ndarray,
+              goal_int: np.ndarray, goal_flt: np.ndarray, rows: np.ndarray,
+              steps: np.ndarray, moves: np.ndarray, seconds: float) -> float:
+    """One sweep over `steps` from the state (module docstring), in place; returns its cost.
+
+    A step whose move would raise the cost is undone. No step starts after `seconds` [s]
+    from the call (inf: no limit). `rows` (ng + 1,) are the goals' first residual rows.
+    """
+    deadline = monotonic_seconds() + seconds
+    no_custom = np.zeros((0, 4, 4))
+    cost = 0.5 * np.sum(residual * residual)
+    trial_q = np.empty_like(q)
+    trial_world, trial_axis = np.empty_like(world), np.empty_like(col_axis)
+    trial_point, trial_residual = np.empty_like(col_point), np.empty_like(residual)
+    trial_errors = np.empty_like(errors)
+    dq = np.empty(scale.shape[0])
+    for s in range(steps.shape[0]):
+        if monotonic_seconds() > deadline:
+            break
+        _unit_step(s, steps, moves, goal_int, goal_flt, lower, upper, scale, scalar_q,
+                   scalar_v, quat_q, quat_v, q, world, col_axis, col_point, dq, trial_q)
+        forward_kinematics(trial_q, joint_int, origin, prim_int, prim_flt, no_custom,
+                           no_custom, trial_world, trial_axis, trial_point)
+        evaluate_goals(trial_world, goal_int, goal_flt, rows, trial_residual, trial_errors)
+        trial_cost = 0.5 * np.sum(trial_residual * trial_residual)
+        if trial_cost <= cost:
+            cost = trial_cost
+            q[:] = trial_q
+            world[:] = trial_world
+            col_axis[:] = trial_axis
+            col_point[:] = trial_point
+            residual[:] = trial_residual
+            errors[:] = trial_errors
+    return cost
+
+
+@njit(cache=True)
+def _history_row(cost: float, errors: np.ndarray, history: np.ndarray, k: int) -> None:
+    """Row k of `history`: cost, largest position error, largest angle error (0 if none)."""
+    history[k, 0] = cost
+    history[k, 1] = max(np.max(errors[:, 0]), 0.0)
+    history[k, 2] = max(np.max(errors[:, 1]), 0.0)
+
+
+@njit(cache=True)
+def within(errors: np.ndarray, goal_flt: np.ndarray, tolerance: float,
+           angle_tolerance: float) -> bool:
+    """True when per-goal errors (ng, 2) meet the tolerances (a goal's own, else the solve's)."""
+    for g in range(errors.shape[0]):
+        own = goal_flt[g, 20]
+        if errors[g, 0] > (own if own >= 0.0 else tolerance) or errors[g, 1] > angle_tolerance:
+            return False
+    return True
+
+
+@njit(cache=True)
+def ccd_attempt(q: np.ndarray, world: np.ndarray, col_axis: np.ndarray, col_point: np.ndarray,
+                residual: np.ndarray, errors: np.ndarray, joint_int: np.ndarray,
+                origin: np.ndarray, prim_int: np.ndarray, prim_flt: np.ndarray,
+                scalar_q: np.ndarray, scalar_v: np.ndarray, quat_q: np.ndarray,
+                quat_v: np.ndarray, lower: np.ndarray, upper: np.ndarray, scale: np.ndarray,
+                goal_int: np.ndarray, goal_flt: np.ndarray, rows: np.ndarray,
+                steps: np.ndarray, moves: np.ndarray, seconds: float, tolerance: float,
+                angle_tolerance: float, max_iterations: int, min_progress: float,
+                stall_iterations: int, history: np.ndarray) -> tuple[int, int, float]:
+    """Sweeps from the state until tolerance, a stall, max iterations or `seconds` [s].
+
+    The rules of `iksolve.solvers.ccd.iterate`: a sweep that lowers the best cost by at most
+    `min_progress` (relative) is a stall, `stall_iterations` in a row end the attempt. The
+    state arrays end at the best state; `history` (rows, 3) gets a row for the start and
+    one per sweep, as long as it has room. Returns the status code (the order of
+    `iksolve.solvers.result.STATUSES`), the sweeps taken and the best state's cost.
+    """
+    deadline = monotonic_seconds() + seconds
+    cost = 0.5 * np.sum(residual * residual)
+    best_q, best_world, best_axis = q.copy(), world.copy(), col_axis.copy()
+    best_point, best_residual, best_errors = col_point.copy(), residual.copy(), errors.copy()
+    best_cost = cost
+    best_within = within(errors, goal_flt, tolerance, angle_tolerance)
+    _history_row(cost, errors, history, 0)
+    status, stall, iterations = 2, 0, 0  # MAX_ITERATIONS
+    for _ in range(max_iterations):
+        if within(errors, goal_flt, tolerance, angle_tolerance):
+            break
+        if monotonic_seconds() > deadline:
+            status = 3  # TIME_LIMIT
+            break
+        cost = ccd_sweep(q, world, col_axis, col_point, residual, errors, joint_int, origin,
+                         prim_int, prim_flt, scalar_q, scalar_v, quat_q, quat_v, lower, upper,
+                         scale, goal_int, goal_flt, rows, steps, moves,
+                         deadline - monotonic_seconds())
+        iterations += 1
+        if iterations < history.shape[0]:
+            _history_row(cost, errors, history, iterations)
+        stall = stall + 1 if best_cost - cost <= min_progress * best_cost else 0
+        now_within = within(errors, goal_flt, tolerance, angle_tolerance)
+        if now_within > best_within or (now_within == best_within and cost < best_cost):
+            best_q[:], best_world[:], best_axis[:] = q, world, col_axis
+            best_point[:], best_residual[:], best_errors[:] = col_point, residual, errors
+            best_cost, best_within = cost, now_within
+        if stall >= stall_iterations:
+            status = 1  # LOCAL_MINIMUM
+            break
+    q[:], world[:], col_axis[:] = best_q, best_world, best_axis
+    col_point[:], residual[:], errors[:] = best_point, best_residual, best_errors
+    if best_within:
+        status = 0  # CONVERGED
+    return status, iterations, best_cost
