@@ -2,7 +2,7 @@
 
 Goals are FK of random in-limit configurations (so each is reachable), with default options
 (1e-4 units, 1e-3 rad). A method that does not apply to a goal set is left out. The
-families that run in Python (ccd, fabrik, lbfgsb) get the first ``--slow-goals`` goals.
+families that run in Python (fabrik, lbfgsb) get the first ``--slow-goals`` goals.
 Run: ``python benchmarks/bench_solvers.py [--goals N] [--slow-goals M]``.
 """
 
@@ -34,7 +34,7 @@ def _leg() -> ik.Model:
     return builder.build()
 
 
-SLOW = ("ccd", "fabrik", "lbfgsb")
+SLOW = ("fabrik", "lbfgsb")
 GoalMaker = Callable[[dict[str, np.ndarray]], list[ik.Goal]]
 
 
