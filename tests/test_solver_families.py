@@ -302,6 +302,19 @@ def test_analytic_two_bone_is_exact_where_reachable(hip):
         assert result.position_error <= 1e-9
 
 
+def test_analytic_swivels_the_limb_where_the_current_plane_breaks_the_hip_limits():
+    model = leg(ik.Ball(lower=-1.2, upper=1.2))
+    rng = np.random.default_rng(8)
+    swivelled = 0
+    for goals in reachable(model, ["ankle"], 60, seed=4):
+        result = run("analytic", model, goals, q0=model.random_configuration(rng))
+        check_honest(model, goals, result, "analytic")
+        assert result.success and result.position_error <= 1e-9
+        assert len(result.history) == result.iterations + 1
+        swivelled += result.iterations > 1
+    assert swivelled >= 5  # the search was needed, and found in-limit answers
+
+
 def test_analytic_keeps_the_knee_in_the_plane_of_hip_current_knee_and_target():
     model = leg(ankle=(0.0, -0.42, 0.0))
     q0 = np.array([0.3, -0.2, 0.1, 0.8])

@@ -13,11 +13,12 @@ order. ``plan_flt`` (float64): ``origin`` (nj, 4, 4), ``prim_flt`` (nprim, 5), `
 ``step_limit`` (nv,) and ``fparams``. The caller makes ``out`` (float64, `out_size`) and the
 call writes into it ``q_out`` (nq,), ``errors_out`` (ng, 2) and the first `HISTORY_KEPT`
 ``history`` rows (rows, 3), back to back; a longer history (3% of Panda solves) comes back as
-an array of its own. A compiled call that hands a new array to Python costs about 9 us more
-right after another library's solve (0.2 hot) than one that fills an array made by
-`np.empty`; and a kept `Result` holds about 0.8 kB (Panda), not the 16 kB of history room a
-solve may need. The scalars of `solve`'s ``info`` come back in the tuple, with the solve's
-own wall time, so Python reads no clock (two clock reads and a call cost about 0.4 us).
+an array of its own. A compiled call that hands a new array to Python costs about 6 us more
+right after another library's solve (24 against 17 us, 0.2 more hot) than `np.empty` and a
+call that fills the array; and a kept `Result` holds about 0.8 kB (Panda), not the 16 kB of
+history room a solve may need. The scalars of `solve`'s ``info`` come back in the tuple, with
+the solve's own wall time, so Python reads no clock (two clock reads and a call cost about
+0.4 us).
 Every argument is viewed without reference counting and the views go straight to
 `_solve_in`: through `solve`, with 28 counted arguments, a call cost 0.6 us more.
 """

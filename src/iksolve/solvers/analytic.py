@@ -9,8 +9,10 @@ of the `pole` option (a world point the knee should point toward): the hip then 
 limb so that the effector lies on the hip-target line while the knee stays in the plane
 through the hip, the current knee (or the pole) and the target, on that side. Where the
 target is out of reach the limb points straight at it (or folds fully when it is too close).
-Exact in one step (to rounding) when the answer is within the limits; an answer outside them
-is clamped and reported (success False).
+Exact in one step (to rounding) when the answer is within the limits. Where the hip's limits
+break it, the limb is turned about the hip-target line (the swivel, which keeps the effector
+on the target) by 10, -10, 20, ... 180 degrees until an answer is within them; when none is,
+the best is clamped and reported (success False).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from ..kernels.rotation import axis_angle_matrix
 from ..model import Model
 from .ccd import (
     State,
+    better,
     evaluate,
     finish,
     in_limit_angle,
@@ -39,6 +42,9 @@ from .options import Options
 from .result import Result
 
 _TWO_PI = 2.0 * np.pi
+# Turns of the limb about the hip-target line tried, nearest the wanted plane first, when
+# that plane's answer breaks the hip's limits: every one keeps the effector on the target.
+_SWIVELS = np.radians([0.0, *[sign * a for a in range(10, 180, 10) for sign in (1, -1)], 180.0])
 _GIMBAL = 1e-9  # |cos(middle angle)| below which an Euler decomposition is at gimbal lock
 _DEGENERATE = 1e-12
 
@@ -243,8 +249,9 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
                    options: Options, scale: np.ndarray) -> Result:
     """Closed-form two-bone IK (law of cosines, current-plane swivel); see the module docstring.
 
-    One iteration; no restarts. Success is re-checked from the goal errors at the answer, so
-    a clamped (limit-violating) or unreachable answer reports success False.
+    One iteration per swivel tried (1 when the wanted plane's answer is within the limits);
+    no restarts. Success is re-checked from the goal errors at the answer, so a clamped
+    (limit-violating) or unreachable answer reports success False.
 
     Args:
         model: the figure; the effector must be moved by a free Ball/Spherical "hip" above a
@@ -280,7 +287,18 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     pole = None if options.pole is None else np.asarray(options.pole, dtype=float)
     turn = _swing(hip_point, bent.col_point[unit.column],
                   world_points(bent, goal_int, goal_flt)[0], target, pole)
-    answer = evaluate(model, turn_joint(model, bent, hip, turn, scale), goal_int, goal_flt)
+    line = _unit(target - hip_point)
+    history, answer = [state0.history_row()], None
+    for swivel in (_SWIVELS if line is not None else _SWIVELS[:1]):
+        rotation = turn if swivel == 0.0 else axis_angle_matrix(line, swivel) @ turn
+        trial = evaluate(model, turn_joint(model, bent, hip, rotation, scale), goal_int,
+                         goal_flt)
+        history.append(trial.history_row())
+        if answer is None or better(trial, answer, options):
+            answer = trial
+        if answer.within(options):
+            break
+    assert answer is not None
     status = "converged" if answer.within(options) else "local_minimum"
-    return finish(model, goal_int, goal_flt, answer.q, options, "analytic", status, 1,
-                  [state0.history_row(), answer.history_row()], 0, time.perf_counter() - start)
+    return finish(model, goal_int, goal_flt, answer.q, options, "analytic", status,
+                  len(history) - 1, history, 0, time.perf_counter() - start)

@@ -11,6 +11,7 @@ STATUSES = ("converged", "local_minimum", "max_iterations", "time_limit")
 # iterations, restarts, history rows, singular, success, position error, angle error, time [s]
 PackedAnswer = tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float, float]
 
+
 @dataclass
 class Result:
     """The answer of one solve.
