@@ -168,7 +168,7 @@ def one_sweep(sweep, state, deadline=np.inf):
     """The compiled sweep alone, from `state` (left as it is), as a new State."""
     arrays = [a.copy() for a in (state.q, state.world, state.col_axis, state.col_point,
                                  state.residual, state.errors)]
-    cost = kernel_ccd.ccd_sweep(*arrays, *sweep.arguments, deadline - time.perf_counter())
+    cost = kernel_ccd.ccd_sweep(tuple(arrays), sweep.problem, deadline - time.perf_counter())
     return State(*arrays, cost, state.goal_flt)
 
 

@@ -1,4 +1,4 @@
-"""One compiled sweep of cyclic coordinate descent (see `iksolve.solvers.ccd` for the method).
+"""Compiled cyclic coordinate descent: a sweep, and an attempt of sweeps (`iksolve.solvers.ccd`).
 
 A sweep visits its steps in order; each step moves one unit (a rotation or translation DOF,
 or a quaternion joint's three) to its closed-form best value for the goals it moves, with
@@ -131,18 +131,19 @@ def _unit_step(s: int, steps: np.ndarray, moves: np.ndarray, goal_int: np.ndarra
 
 
 @njit(cache=True)
-def ccd_sweep(q: np.ndarray, world: np.ndarray, col_axis: np.ndarray, col_point: np.ndarray,
-              residual: np.ndarray, errors: np.ndarray, joint_int: np.ndarray,
-              origin: np.ndarray, prim_int: np.ndarray, prim_flt: np.ndarray,
-              scalar_q: np.ndarray, scalar_v: np.ndarray, quat_q: np.ndarray,
-              quat_v: np.ndarray, lower: np.ndarray, upper: np.ndarray, scale: np.ndarray,
-              goal_int: np.ndarray, goal_flt: np.ndarray, rows: np.ndarray,
-              steps: np.ndarray, moves: np.ndarray, seconds: float) -> float:
-    """One sweep over `steps` from the state (module docstring), in place; returns its cost.
+def ccd_sweep(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
+              seconds: float) -> float:
+    """One sweep over the steps from `state` (module docstring), in place; returns its cost.
 
     A step whose move would raise the cost is undone. No step starts after `seconds` [s]
-    from the call (inf: no limit). `rows` (ng + 1,) are the goals' first residual rows.
+    from the call (inf: no limit). `problem`: ``joint_int, origin, prim_int, prim_flt,
+    scalar_q, scalar_v, quat_q, quat_v, lower, upper, scale`` (the model and the column
+    scale), ``goal_int, goal_flt, rows`` (the goals and their first residual rows, (ng + 1,))
+    and ``steps, moves``.
     """
+    q, world, col_axis, col_point, residual, errors = state
+    (joint_int, origin, prim_int, prim_flt, scalar_q, scalar_v, quat_q, quat_v, lower, upper,
+     scale, goal_int, goal_flt, rows, steps, moves) = problem
     deadline = monotonic_seconds() + seconds
     no_custom = np.zeros((0, 4, 4))
     cost = 0.5 * np.sum(residual * residual)
@@ -191,23 +192,21 @@ def within(errors: np.ndarray, goal_flt: np.ndarray, tolerance: float,
 
 
 @njit(cache=True)
-def ccd_attempt(q: np.ndarray, world: np.ndarray, col_axis: np.ndarray, col_point: np.ndarray,
-                residual: np.ndarray, errors: np.ndarray, joint_int: np.ndarray,
-                origin: np.ndarray, prim_int: np.ndarray, prim_flt: np.ndarray,
-                scalar_q: np.ndarray, scalar_v: np.ndarray, quat_q: np.ndarray,
-                quat_v: np.ndarray, lower: np.ndarray, upper: np.ndarray, scale: np.ndarray,
-                goal_int: np.ndarray, goal_flt: np.ndarray, rows: np.ndarray,
-                steps: np.ndarray, moves: np.ndarray, seconds: float, tolerance: float,
-                angle_tolerance: float, max_iterations: int, min_progress: float,
-                stall_iterations: int, history: np.ndarray) -> tuple[int, int, float]:
-    """Sweeps from the state until tolerance, a stall, max iterations or `seconds` [s].
+def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
+                seconds: float, tolerance: float, angle_tolerance: float,
+                max_iterations: int, min_progress: float, stall_iterations: int,
+                history: np.ndarray) -> tuple[int, int, float]:
+    """Sweeps from `state` until tolerance, a stall, max iterations or `seconds` [s].
 
     The rules of `iksolve.solvers.ccd.iterate`: a sweep that lowers the best cost by at most
     `min_progress` (relative) is a stall, `stall_iterations` in a row end the attempt. The
-    state arrays end at the best state; `history` (rows, 3) gets a row for the start and
-    one per sweep, as long as it has room. Returns the status code (the order of
-    `iksolve.solvers.result.STATUSES`), the sweeps taken and the best state's cost.
+    state arrays (as in `ccd_sweep`, with its `problem`) end at the best state; `history`
+    (rows, 3) gets a row for the start and one per sweep, as long as it has room. Returns the
+    status code (the order of `iksolve.solvers.result.STATUSES`), the sweeps taken and the
+    best state's cost.
     """
+    q, world, col_axis, col_point, residual, errors = state
+    goal_flt = problem[12]
     deadline = monotonic_seconds() + seconds
     cost = 0.5 * np.sum(residual * residual)
     best_q, best_world, best_axis = q.copy(), world.copy(), col_axis.copy()
@@ -222,10 +221,7 @@ def ccd_attempt(q: np.ndarray, world: np.ndarray, col_axis: np.ndarray, col_poin
         if monotonic_seconds() > deadline:
             status = 3  # TIME_LIMIT
             break
-        cost = ccd_sweep(q, world, col_axis, col_point, residual, errors, joint_int, origin,
-                         prim_int, prim_flt, scalar_q, scalar_v, quat_q, quat_v, lower, upper,
-                         scale, goal_int, goal_flt, rows, steps, moves,
-                         deadline - monotonic_seconds())
+        cost = ccd_sweep(state, problem, deadline - monotonic_seconds())
         iterations += 1
         if iterations < history.shape[0]:
             _history_row(cost, errors, history, iterations)

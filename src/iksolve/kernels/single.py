@@ -18,8 +18,7 @@ right after another library's solve (24 against 17 us, 0.2 more hot) than `np.em
 call that fills the array; and a kept `Result` holds about 0.8 kB (Panda), not the 16 kB of
 history room a solve may need. The scalars of `solve`'s ``info`` come back in the tuple, with
 the solve's own wall time, so Python reads no clock (two clock reads and a call cost about
-0.4 us).
-Every argument is viewed without reference counting and the views go straight to
+0.4 us). Every argument is viewed without reference counting and the views go straight to
 `_solve_in`: through `solve`, with 28 counted arguments, a call cost 0.6 us more.
 """
 

@@ -410,8 +410,8 @@ class _Sweep:
                 if pos or (rot and unit.kind != TRANSLATION):
                     steps.append((unit.kind, unit.column, unit.coord, int(unit.dofs[0])))
                     step_moves.append(moves[node])
-        # the kernels' arguments after the state: the model, the goals and the steps
-        self.arguments = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
+        # the kernels' `problem`: the model, the goals and the steps
+        self.problem = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
                           model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
                           model.lower, model.upper, scale, goal_int, goal_flt,
                           goal_rows(goal_int), np.array(steps, dtype=np.int64).reshape(-1, 4),
@@ -427,7 +427,7 @@ class _Sweep:
                   state.residual, state.errors)
         history = np.empty((min(options.max_iterations + 1, HISTORY_CAP), 3))
         code, iterations, cost = kernel_ccd.ccd_attempt(
-            *arrays, *self.arguments, deadline - time.perf_counter(), options.tolerance,
+            arrays, self.problem, deadline - time.perf_counter(), options.tolerance,
             options.angle_tolerance, options.max_iterations, options.min_progress,
             options.stall_iterations, history)
         return Attempt(State(*arrays, cost, self.goal_flt), STATUSES[code], iterations,
