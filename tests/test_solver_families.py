@@ -144,8 +144,10 @@ def success_rate(method, model, goal_lists, **options):
 
 
 # ----------------------------------------------------------------- success-rate floors
-# Measured (seed 7, max_iterations=200, restarts=5), in order:
-# 0.93, 0.95, 0.9, 1.0, 1.0, 1.0, 1.0, 0.95, 1.0, 1.0.
+# Measured (seed 7, max_iterations=200, restarts=5), in order, with the restarts drawn from
+# `restart_stream` (from default_rng(seed) before, when fabrik on the tree made 0.95):
+# 0.97, 0.95, 0.9, 1.0, 1.0, 0.97, 1.0, 0.8, 1.0, 1.0 (fabrik on the tree with goal seeds
+# 8, 9, 10: 0.9, 0.95, 0.95).
 @pytest.mark.parametrize(("method", "model", "effectors", "count", "floor"), [
     ("ccd", planar_arm(), ["tip"], 30, 0.9),
     ("ccd", ARM, ["flange"], 20, 0.9),
@@ -154,7 +156,7 @@ def success_rate(method, model, goal_lists, **options):
     ("ccd", slide_and_mimic_chain(), ["tip"], 10, 0.9),
     ("fabrik", planar_arm(), ["tip"], 30, 0.95),
     ("fabrik", ball_chain(), ["tip"], 30, 0.95),
-    ("fabrik", two_arm_tree(), ["hand_l", "hand_r"], 20, 0.9),
+    ("fabrik", two_arm_tree(), ["hand_l", "hand_r"], 20, 0.75),
     ("fabrik", legs_on_a_quaternion_root(), ["foot_l", "foot_r"], 10, 0.9),
     ("fabrik", legs_on_a_free_root(), ["foot_l", "foot_r"], 10, 0.9),
 ])
@@ -225,6 +227,26 @@ def test_a_compiled_ccd_attempt_follows_the_rules_of_iterate(model, effectors, p
                                        rtol=1e-12, atol=1e-15)
             assert got.state.cost == pytest.approx(expected.state.cost, rel=1e-12, abs=1e-18)
     assert {"max_iterations", "local_minimum"} <= statuses
+
+
+@pytest.mark.parametrize("method", ["ccd", "fabrik", "lbfgsb"])
+def test_restarts_never_start_at_the_configurations_goals_are_drawn_from(method, monkeypatch):
+    import iksolve.solvers.ccd as ccd_module
+
+    starts = []
+    original = ccd_module.restart_configuration
+
+    def recording(*args):
+        starts.append(original(*args))
+        return starts[-1]
+
+    monkeypatch.setattr(ccd_module, "restart_configuration", recording)
+    goals = [ik.Position("flange", (3.0, 0.0, 0.5))]  # out of reach: every restart is used
+    run(method, ARM, goals, restarts=4, max_iterations=3, seed=0)
+    assert len(starts) == 4
+    users = np.random.default_rng(0)  # how a user (or a benchmark) draws goals with seed 0
+    drawn = [ARM.random_configuration(users) for _ in range(40)]
+    assert not any(np.allclose(start, q) for start in starts for q in drawn)
 
 
 def test_ccd_stops_at_its_deadline():

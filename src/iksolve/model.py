@@ -20,7 +20,17 @@ from .errors import IKWarning, InputError, ModelError
 from .kernels import kinematics as kin
 
 RESTART_SEEDS = 512  # stored restart configurations per model and seed
-_SEED_STREAM = 0x5EED  # second word of the restart tables' seed
+_SEED_STREAM = 0x5EED  # second word of the restarts' seed
+
+
+def restart_stream(seed: int) -> np.random.Generator:
+    """The random stream every solver draws its restarts from for a `seed` option.
+
+    ``default_rng([seed, 0x5EED])``: never the configurations of ``default_rng(seed)``, with
+    which users (and benchmarks) draw their goals, so a restart never starts at a goal's
+    own configuration by chance.
+    """
+    return np.random.default_rng([seed, _SEED_STREAM])
 
 
 @dataclass(frozen=True)
@@ -525,9 +535,7 @@ class Model:
         if table is None:
             most = 65536 // max(len(self.nodes), 1)
             count = 0 if self.has_custom else max(16, min(RESTART_SEEDS, most))
-            # a stream of its own: never the configurations of default_rng(seed), with which
-            # users (and benchmarks) draw their goals
-            rng = np.random.default_rng([seed, _SEED_STREAM])
+            rng = restart_stream(seed)
             configs = np.array([self.random_configuration(rng) for _ in range(count)])
             world = np.array([self.fk_array(q) for q in configs])
             top_rows = world.reshape(count, len(self.nodes), 4, 4)[:, :, :3, :]

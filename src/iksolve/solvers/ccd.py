@@ -36,7 +36,7 @@ from ..kernels.ccd import best_rotation, nearest_angle
 from ..kernels.goals import evaluate_goals, goal_rows
 from ..kernels.rotation import rotvec_from_matrix
 from ..kernels.single import HISTORY_CAP
-from ..model import Model
+from ..model import Model, restart_stream
 from .jacobian import within_tolerance
 from .options import Options
 from .result import STATUSES, Result
@@ -197,7 +197,7 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     """
     start = time.perf_counter() if start is None else start
     deadline = start + (np.inf if options.time_limit is None else options.time_limit)
-    rng = np.random.default_rng(options.seed)
+    rng = restart_stream(options.seed)
     best: Attempt | None = None
     history: list[np.ndarray] = []
     iterations = used = 0
