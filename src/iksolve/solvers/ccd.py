@@ -16,8 +16,9 @@ A DOF update that would raise the cost ``0.5*|e|^2`` is undone, so the cost neve
 pairs are weighted ``weight^2`` (exact for the position residual); each of the three frame
 axes of an orientation goal ``weight^2 / 2`` (their squared distance is ~2 angle^2).
 
-The shared pieces (`evaluate`, `iterate`, `run_attempts`, `finish`, joint `Unit` steps) are
-also used by `fabrik`, `analytic` and `quasi_newton`.
+The sweeps and the attempt loop run compiled (`iksolve.kernels.ccd`); the restarts and the
+answer are made here. The shared pieces (`evaluate`, `iterate`, `run_attempts`, `finish`,
+joint `Unit` steps, in Python) are also used by `fabrik`, `analytic` and `quasi_newton`.
 """
 
 from __future__ import annotations
