@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import os
+import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -102,6 +103,26 @@ def test_bvh_playback_sets_frames() -> None:
         np.testing.assert_allclose(view.q, model.clamp(motion.frames[0]))
     finally:
         view.close()
+
+
+def test_closing_a_playing_viewer_stops_its_player_first(monkeypatch: pytest.MonkeyPatch) -> None:
+    model, motion = iksolve.load_bvh(DATA / "bvh" / "quirks.bvh")
+    view = Viewer(model, motion, port=0)
+    entered, real_set_frame = threading.Event(), view.set_frame
+
+    def slow_set_frame(frame: int) -> None:  # a frame still on its way when close is called
+        entered.set()
+        time.sleep(0.3)
+        real_set_frame(frame)
+
+    monkeypatch.setattr(view, "set_frame", slow_set_frame)
+    failures: list[BaseException] = []
+    monkeypatch.setattr(threading, "excepthook", lambda args: failures.append(args.exc_value))
+    view.playing = True
+    assert entered.wait(5.0)
+    view.close()  # waits for that frame, then stops the server
+    assert view._player is not None and not view._player.is_alive()
+    assert failures == []
 
 
 def test_cli_view_serves_until_closed(monkeypatch: pytest.MonkeyPatch,

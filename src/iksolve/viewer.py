@@ -181,6 +181,7 @@ class Viewer:
         self.last_result: Result | None = None
         self._lock = threading.RLock()
         self._closed = threading.Event()
+        self._player: threading.Thread | None = None  # plays the clip (with a motion)
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         world = model.fk_array(self.q)
         self._set_view(world)
@@ -272,9 +273,11 @@ class Viewer:
             self.close()
 
     def close(self) -> None:
-        """Stop the playback thread and the server."""
+        """Stop the playback thread, then the server (no frame is sent to a stopped one)."""
         if not self._closed.is_set():
             self._closed.set()
+            if self._player is not None and self._player is not threading.current_thread():
+                self._player.join()
             self.server.stop()
 
     # ----------------------------------------------------------------- scene and panel
@@ -331,7 +334,9 @@ class Viewer:
             if int(self._timeline.value) != self.frame:
                 self.set_frame(int(self._timeline.value))
 
-        threading.Thread(target=self._play_loop, name="iksolve-viewer-play", daemon=True).start()
+        self._player = threading.Thread(target=self._play_loop, name="iksolve-viewer-play",
+                                        daemon=True)
+        self._player.start()
 
     def _play_loop(self) -> None:
         """Advance one frame per frame time while `playing`, until `close`."""
