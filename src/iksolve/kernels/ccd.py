@@ -18,9 +18,10 @@ from numba import njit
 
 from ..joints import QUATERNION, TRANSLATION
 from .clock import monotonic_seconds
-from .goals import ORIENTATION, POSE, POSITION, evaluate_goals
+from .goals import ORIENTATION, POSE, POSITION, _world_point, evaluate_goals
 from .kinematics import forward_kinematics, integrate
 from .rotation import rotvec_from_matrix
+from .solve import CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT, converged, max_errors
 
 _TWO_PI = 2.0 * np.pi
 _KABSCH_BIAS = 1e-10  # fraction of the pairs' scale added toward the identity (shortest arc)
@@ -60,17 +61,6 @@ def best_rotation(corr: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _effector_point(world: np.ndarray, frame: int, goal_flt: np.ndarray, g: int) -> np.ndarray:
-    """(3,) world position of goal g's point on its effector frame."""
-    out = np.empty(3)
-    for i in range(3):
-        out[i] = world[frame, i, 3]
-        for k in range(3):
-            out[i] += world[frame, i, k] * goal_flt[g, k]
-    return out
-
-
-@njit(cache=True)
 def _unit_step(s: int, steps: np.ndarray, moves: np.ndarray, goal_int: np.ndarray,
                goal_flt: np.ndarray, lower: np.ndarray, upper: np.ndarray, scale: np.ndarray,
                scalar_q: np.ndarray, scalar_v: np.ndarray, quat_q: np.ndarray,
@@ -87,7 +77,7 @@ def _unit_step(s: int, steps: np.ndarray, moves: np.ndarray, goal_int: np.ndarra
             continue
         goal_kind, frame, w = goal_int[g, 0], goal_int[g, 1], goal_flt[g, 18]
         if goal_kind == POSITION or goal_kind == POSE:
-            point = _effector_point(world, frame, goal_flt, g)
+            point = _world_point(world, frame, goal_flt, g, 0)
             weight = w * w
             if kind == TRANSLATION:
                 for i in range(3):
@@ -173,25 +163,6 @@ def ccd_sweep(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
 
 
 @njit(cache=True)
-def _history_row(cost: float, errors: np.ndarray, history: np.ndarray, k: int) -> None:
-    """Row k of `history`: cost, largest position error, largest angle error (0 if none)."""
-    history[k, 0] = cost
-    history[k, 1] = max(np.max(errors[:, 0]), 0.0)
-    history[k, 2] = max(np.max(errors[:, 1]), 0.0)
-
-
-@njit(cache=True)
-def within(errors: np.ndarray, goal_flt: np.ndarray, tolerance: float,
-           angle_tolerance: float) -> bool:
-    """True when per-goal errors (ng, 2) meet the tolerances (a goal's own, else the solve's)."""
-    for g in range(errors.shape[0]):
-        own = goal_flt[g, 20]
-        if errors[g, 0] > (own if own >= 0.0 else tolerance) or errors[g, 1] > angle_tolerance:
-            return False
-    return True
-
-
-@njit(cache=True)
 def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
                 seconds: float, tolerance: float, angle_tolerance: float,
                 max_iterations: int, min_progress: float, stall_iterations: int,
@@ -212,30 +183,32 @@ def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
     best_q, best_world, best_axis = q.copy(), world.copy(), col_axis.copy()
     best_point, best_residual, best_errors = col_point.copy(), residual.copy(), errors.copy()
     best_cost = cost
-    best_within = within(errors, goal_flt, tolerance, angle_tolerance)
-    _history_row(cost, errors, history, 0)
-    status, stall, iterations = 2, 0, 0  # MAX_ITERATIONS
+    best_within = converged(errors, goal_flt, tolerance, angle_tolerance)
+    history[0, 0] = cost
+    history[0, 1], history[0, 2] = max_errors(errors)
+    status, stall, iterations = MAX_ITERATIONS, 0, 0
     for _ in range(max_iterations):
-        if within(errors, goal_flt, tolerance, angle_tolerance):
+        if converged(errors, goal_flt, tolerance, angle_tolerance):
             break
         if monotonic_seconds() > deadline:
-            status = 3  # TIME_LIMIT
+            status = TIME_LIMIT
             break
         cost = ccd_sweep(state, problem, deadline - monotonic_seconds())
         iterations += 1
         if iterations < history.shape[0]:
-            _history_row(cost, errors, history, iterations)
+            history[iterations, 0] = cost
+            history[iterations, 1], history[iterations, 2] = max_errors(errors)
         stall = stall + 1 if best_cost - cost <= min_progress * best_cost else 0
-        now_within = within(errors, goal_flt, tolerance, angle_tolerance)
+        now_within = converged(errors, goal_flt, tolerance, angle_tolerance)
         if now_within > best_within or (now_within == best_within and cost < best_cost):
             best_q[:], best_world[:], best_axis[:] = q, world, col_axis
             best_point[:], best_residual[:], best_errors[:] = col_point, residual, errors
             best_cost, best_within = cost, now_within
         if stall >= stall_iterations:
-            status = 1  # LOCAL_MINIMUM
+            status = LOCAL_MINIMUM
             break
     q[:], world[:], col_axis[:] = best_q, best_world, best_axis
     col_point[:], residual[:], errors[:] = best_point, best_residual, best_errors
     if best_within:
-        status = 0  # CONVERGED
+        status = CONVERGED
     return status, iterations, best_cost
