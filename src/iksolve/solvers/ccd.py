@@ -413,10 +413,10 @@ class _Sweep:
                     step_moves.append(moves[node])
         # the kernels' `problem`: the model, the goals and the steps
         self.problem = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
-                          model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
-                          model.lower, model.upper, scale, goal_int, goal_flt,
-                          goal_rows(goal_int), np.array(steps, dtype=np.int64).reshape(-1, 4),
-                          np.array(step_moves, dtype=np.int64).reshape(-1, goal_int.shape[0]))
+                        model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
+                        model.lower, model.upper, scale, goal_int, goal_flt,
+                        goal_rows(goal_int), np.array(steps, dtype=np.int64).reshape(-1, 4),
+                        np.array(step_moves, dtype=np.int64).reshape(-1, goal_int.shape[0]))
 
     def attempt(self, q_start: np.ndarray, options: Options, deadline: float) -> Attempt:
         """Sweeps from `q_start` under the rules of `iterate`; none starts after `deadline`.
