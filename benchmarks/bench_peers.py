@@ -44,7 +44,7 @@ Settings of each solver (accuracy 1e-5 m / 1e-4 rad wherever a library lets it b
 
 - iksolve ``solve``: ``ik.solve(model, ik.Pose(tip, T), tolerance=1e-5, angle_tolerance=1e-4)``
   with the default method and with ``method="lm"``; q0 default (rest pose); other options
-  default (30 iterations an attempt, up to 20 restarts). One warm-up solve first.
+  default (30 iterations an attempt, up to 100 restarts). One warm-up solve first.
 - iksolve ``solve_batch``: ``ik.solve_batch(model, tip, targets, tolerance=1e-5,
   angle_tolerance=1e-4)`` on the (N, 4, 4) goals, one call (after a warm-up on two goals).
 - roboticstoolbox ``ik_LM`` (C++): a ``Robot`` built from the same URDF (``URDF_read``, with

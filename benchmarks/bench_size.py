@@ -202,9 +202,10 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--goals", type=int, default=200, help="goal sets per row")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random goals")
-    parser.add_argument("--restarts", type=int, default=None, help="solve option (default 20)")
+    parser.add_argument("--restarts", type=int, default=None,
+                        help="solve option (default 100 for dls and lm)")
     parser.add_argument("--max-iterations", type=int, default=None,
-                        help="solve option: steps per attempt (default 50)")
+                        help="solve option: steps per attempt (default 30 for dls and lm)")
     args = parser.parse_args()
     options: dict[str, float | int] = dict(TOLERANCES)
     if args.restarts is not None:

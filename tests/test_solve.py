@@ -443,6 +443,19 @@ def test_default_stiffness_is_the_plain_jacobian_for_newton_methods_only():
         assert not np.array_equal(plain.history, other.history)
 
 
+def test_default_restarts_reach_a_goal_that_twenty_miss():
+    rng = np.random.default_rng(40)
+    configurations = [ARM.random_configuration(rng) for _ in range(776)]
+    goal = ik.Pose("flange", ARM.fk(configurations[775])["flange"])  # found by a scan
+    tolerances = {"tolerance": 1e-5, "angle_tolerance": 1e-4}
+    twenty = ik.solve(ARM, goal, restarts=20, **tolerances)
+    default = ik.solve(ARM, goal, **tolerances)
+    assert not twenty.success and twenty.restarts == 20
+    assert default.success and 20 < default.restarts <= 100
+    assert ik.Options.from_kwargs({}, "dls").restarts == 100
+    assert ik.Options.from_kwargs({}, "ccd").restarts == 20  # (slower attempts)
+
+
 def test_stiffness_makes_a_dof_move_less():
     target = ARM.fk(ARM.random_configuration(10))["flange"][:3, 3]
     start = ARM.rest_pose()
