@@ -357,6 +357,7 @@ def test_analytic_unreachable_target_gets_a_straight_limb_toward_it():
     result = run("analytic", model, goals, q0=np.array([0.2, 0.1, 0.0, 0.9]))
     check_honest(model, goals, result, "analytic")
     assert not result.success and result.status == "local_minimum"
+    assert result.iterations == 1  # no swivel brings it closer: the search stops at once
     fk = model.fk(result.q)
     hip, knee, ankle = (fk[n][:3, 3] for n in ("hip", "knee", "ankle"))
     assert abs(result.q[3]) <= 1e-9

@@ -12,7 +12,8 @@ target is out of reach the limb points straight at it (or folds fully when it is
 Exact in one step (to rounding) when the answer is within the limits. Where the hip's limits
 break it, the limb is turned about the hip-target line (the swivel, which keeps the effector
 on the target) by 10, -10, 20, ... 180 degrees until an answer is within them; when none is,
-the best is clamped and reported (success False).
+the best is clamped and reported (success False). A target the knee cannot bring into reach
+stops the search at the first swivel that is as close as the knee allows.
 """
 
 from __future__ import annotations
@@ -281,8 +282,13 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
         raise InputError(f"method 'analytic': knee {model.joint_names[knee]!r} cannot change the "
                          "hip-effector distance (effector on the knee axis, or knee at the hip)")
     q = state0.q.copy()
-    q[unit.coord] = _knee_angle(model, state0, unit.coord, terms,
-                                float(np.linalg.norm(target - hip_point)))
+    distance = float(np.linalg.norm(target - hip_point))
+    q[unit.coord] = _knee_angle(model, state0, unit.coord, terms, distance)
+    c0, c1, psi = terms
+    reach_gap = abs(np.sqrt(max(c0 + c1 * np.cos(q[unit.coord] - state0.q[unit.coord] - psi),
+                                0.0)) - distance)  # no swivel brings the effector closer
+    own = goal_flt[0, 20]
+    closest = reach_gap + (own if own >= 0 else options.tolerance)
     bent = evaluate(model, q, goal_int, goal_flt)
     pole = None if options.pole is None else np.asarray(options.pole, dtype=float)
     turn = _swing(hip_point, bent.col_point[unit.column],
@@ -296,7 +302,7 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
         history.append(trial.history_row())
         if answer is None or better(trial, answer, options):
             answer = trial
-        if answer.within(options):
+        if answer.within(options) or answer.errors[0, 0] <= closest:
             break
     assert answer is not None
     status = "converged" if answer.within(options) else "local_minimum"
