@@ -1,5 +1,6 @@
 """The Python solver families: CCD, FABRIK, the analytic two-bone limb and L-BFGS-B."""
 
+import itertools
 import time
 
 import numpy as np
@@ -11,7 +12,7 @@ from iksolve.figures import arm7
 from iksolve.goals import encode_goals
 from iksolve.kernels import ccd as kernel_ccd
 from iksolve.solvers import STATUSES, _scale
-from iksolve.solvers.analytic import solve_analytic
+from iksolve.solvers.analytic import _closest_solution, solve_analytic
 from iksolve.solvers.ccd import State, _Sweep, evaluate, iterate, solve_ccd
 from iksolve.solvers.fabrik import solve_fabrik
 from iksolve.solvers.jacobian import goal_errors
@@ -365,6 +366,26 @@ def test_analytic_unreachable_target_gets_a_straight_limb_toward_it():
     assert np.linalg.norm(np.cross(ankle - hip, direction)) <= 1e-9
     assert np.linalg.norm(np.cross(knee - hip, direction)) <= 1e-9
     assert result.position_error == pytest.approx(np.linalg.norm(target - hip) - 0.87)
+
+
+def test_closest_euler_solution_is_the_best_of_every_2pi_shift():
+    def key(angles, current, lower, upper):  # the rule: least outside the limits, then move
+        outside = np.maximum(lower - angles, 0.0) + np.maximum(angles - upper, 0.0)
+        return float(outside.sum()), float(np.abs(angles - current).sum())
+
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        solutions = [rng.uniform(-8.0, 8.0, 3) for _ in range(2)]
+        current = rng.uniform(-4.0, 4.0, 3)
+        lower = rng.uniform(-4.0, 0.0, 3)
+        upper = lower + rng.uniform(0.0, 6.0, 3)
+        brute = min(key(angles + 2.0 * np.pi * np.array(shifts), current, lower, upper)
+                    for angles in solutions
+                    for shifts in itertools.product(range(-3, 4), repeat=3))
+        got = _closest_solution(solutions, current, lower, upper)
+        assert any(np.allclose(np.mod(got - angles + np.pi, 2.0 * np.pi), np.pi)
+                   for angles in solutions)  # one of the solutions, shifted by 2*pi
+        np.testing.assert_allclose(key(got, current, lower, upper), brute, atol=1e-12)
 
 
 def test_analytic_clamps_to_limits_and_says_so():

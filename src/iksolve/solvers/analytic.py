@@ -19,6 +19,7 @@ stops the search at the first swivel that is as close as the knee allows.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -78,42 +79,52 @@ def _closest_solution(solutions: list[np.ndarray], current: np.ndarray, lower: n
     """The best of equivalent angle triples (each angle also up to 2*pi), not yet clamped.
 
     Best: within the limits (else least outside them), then moving least from `current`.
+    Each angle picks its own 2*pi shift by that rule; triples compare by the sums. Plain
+    floats: numpy on 3-vectors cost ~0.1 ms a call here.
     """
+    now, low, high = current.tolist(), lower.tolist(), upper.tolist()
     best, best_key = current, (np.inf, np.inf)
     for angles in solutions:
-        shifted = angles + _TWO_PI * np.round((current - angles) / _TWO_PI)
-        choices = shifted[:, None] + _TWO_PI * np.array([-1.0, 0.0, 1.0])
-        outside = (np.maximum(lower[:, None] - choices, 0.0)
-                   + np.maximum(choices - upper[:, None], 0.0))
-        move = np.abs(choices - current[:, None])
-        pick = np.lexsort((move, outside), axis=1)[:, 0]
-        rows = np.arange(3)
-        candidate = choices[rows, pick]
-        key = (float(outside[rows, pick].sum()), float(move[rows, pick].sum()))
-        if key < best_key:
-            best, best_key = candidate, key
+        picked, outside, move = [], 0.0, 0.0
+        for angle, c, lo, hi in zip(angles.tolist(), now, low, high, strict=True):
+            base = angle + _TWO_PI * round((c - angle) / _TWO_PI)
+            out, step, value = min((max(lo - x, 0.0) + max(x - hi, 0.0), abs(x - c), x)
+                                   for x in (base - _TWO_PI, base, base + _TWO_PI))
+            picked.append(value)
+            outside += out
+            move += step
+        if (outside, move) < best_key:
+            best, best_key = np.array(picked), (outside, move)
     return best
 
 
-def _turn_ball(model: Model, state: State, node: int, rotation: np.ndarray) -> np.ndarray:
-    """New q with an Euler `Ball` turned by the world `rotation`, as its Euler angles."""
+def _ball_turner(model: Model, state: State, node: int) -> Callable[[np.ndarray], np.ndarray]:
+    """For an Euler `Ball`: world rotation (3, 3) -> new q with the ball turned by it.
+
+    What does not depend on the rotation (the axes, the frame before the ball, the limits)
+    is read once, so a search over many rotations of one state pays for it once.
+    """
     joint_int, prim_int, prim_flt = model._joint_int, model._prim_int, model._prim_flt
     prims = range(joint_int[node, 1], joint_int[node, 2])
     coords = np.array([prim_int[p, 1] for p in prims])
-    i, j, k = (int(np.argmax(prim_flt[p, 0:3])) for p in prims)
-    local = np.eye(3)
-    for p in prims:
-        local = local @ axis_angle_matrix(prim_flt[p, 0:3].copy(), state.q[prim_int[p, 1]])
-    frame = state.world[node, :3, :3]
-    before = frame @ local.T
-    wanted = before.T @ rotation @ frame
-    first = _euler_angles(wanted, (i, j, k), state.q[coords[2]])
-    second = first + np.array([np.pi, np.pi - 2.0 * first[1], np.pi])
+    axes = tuple(int(np.argmax(prim_flt[p, 0:3])) for p in prims)
+    parent = joint_int[node, 0]
+    before = model._origin[node, :3, :3]  # the joint frame's world rotation at zero angles
+    if parent >= 0:
+        before = state.world[parent, :3, :3] @ before
+    before_t, frame = before.T, state.world[node, :3, :3]
+    current = state.q[coords]
     lower, upper = model.lower[coords], model.upper[coords]
-    q = state.q.copy()
-    q[coords] = np.clip(_closest_solution([first, second], state.q[coords], lower, upper),
-                        lower, upper)
-    return q
+
+    def turned(rotation: np.ndarray) -> np.ndarray:
+        first = _euler_angles(before_t @ rotation @ frame, axes, current[2])  # type: ignore[arg-type]
+        second = first + np.array([np.pi, np.pi - 2.0 * first[1], np.pi])
+        q = state.q.copy()
+        q[coords] = np.clip(_closest_solution([first, second], current, lower, upper),
+                            lower, upper)
+        return q
+
+    return turned
 
 
 def has_full_rotation(model: Model, node: int, scale: np.ndarray) -> bool:
@@ -144,10 +155,16 @@ def turn_joint(model: Model, state: State, node: int, rotation: np.ndarray,
         rotation: (3, 3) world rotation to apply to the frame.
         scale: (nv,) column scale (0: frozen).
     """
+    return joint_turner(model, state, node, scale)(rotation)
+
+
+def joint_turner(model: Model, state: State, node: int,
+                 scale: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """`turn_joint` of one state as a function of the rotation (3, 3) alone."""
     if isinstance(model.nodes[node].joint, jt.Ball):
-        return _turn_ball(model, state, node, rotation)
+        return _ball_turner(model, state, node)
     unit = next(u for u in joint_units(model, node, scale) if u.kind == QUATERNION)
-    return turn_quaternion(model, state, unit, rotation, scale)
+    return lambda rotation: turn_quaternion(model, state, unit, rotation, scale)
 
 
 # ----------------------------------------------------------------- the two-bone limb
@@ -165,7 +182,8 @@ def _limb(model: Model, goal_int: np.ndarray, scale: np.ndarray) -> tuple[int, i
         raise InputError(f"{need}; got {goal_int.shape[0]} goal(s) of kinds "
                          f"{goal_int[:, 0].tolist()} (Position is {POSITION})")
     chain = model.ancestors(int(goal_int[0, 1]))
-    moving = [j for j in chain if np.any(scale[model._dof_owner == j] > 0.0)]
+    free = set(model._dof_owner[scale > 0.0].tolist())  # joints owning a free DOF
+    moving = [j for j in chain if j in free]
     names = [model.joint_names[j] for j in moving]
     if len(moving) != 2:
         raise InputError(f"{need}; the effector is moved by {len(moving)} joint(s) {names}")
@@ -193,7 +211,7 @@ def _knee_terms(state: State, knee_column: int, hip: np.ndarray,
     e_par, h_par = e @ axis, h @ axis
     e_perp, h_perp = e - e_par * axis, h - h_par * axis
     c0 = e @ e + h @ h + 2.0 * e_par * h_par
-    sine = np.cross(axis, e_perp) @ h_perp
+    sine = _cross(axis, e_perp) @ h_perp
     cosine = e_perp @ h_perp
     return float(c0), 2.0 * float(np.hypot(sine, cosine)), float(np.arctan2(sine, cosine))
 
@@ -216,6 +234,13 @@ def _knee_angle(model: Model, state: State, coord: int, terms: tuple[float, floa
     ends = [x for x in (lower, upper) if np.isfinite(x)]
     return min(ends, key=lambda a: abs(np.sqrt(max(c0 + c1 * np.cos(a - current - psi), 0.0))
                                        - distance))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The cross product of two 3-vectors (`np.cross` costs ~25 us a call here, this ~2)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def _unit(v: np.ndarray) -> np.ndarray | None:
@@ -241,8 +266,8 @@ def _swing(hip: np.ndarray, knee: np.ndarray, effector: np.ndarray,
     if y_s is None or y_t is None:  # straight limb, or knee on the target line: shortest arc
         axis, angle = align_axis_angle(x_s, x_t)
         return axis_angle_matrix(axis, angle)
-    source = np.column_stack([x_s, y_s, np.cross(x_s, y_s)])
-    wanted = np.column_stack([x_t, y_t, np.cross(x_t, y_t)])
+    source = np.column_stack([x_s, y_s, _cross(x_s, y_s)])
+    wanted = np.column_stack([x_t, y_t, _cross(x_t, y_t)])
     return wanted @ source.T
 
 
@@ -295,10 +320,10 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
                   world_points(bent, goal_int, goal_flt)[0], target, pole)
     line = _unit(target - hip_point)
     history, answer = [state0.history_row()], None
+    turned = joint_turner(model, bent, hip, scale)
     for swivel in (_SWIVELS if line is not None else _SWIVELS[:1]):
         rotation = turn if swivel == 0.0 else axis_angle_matrix(line, swivel) @ turn
-        trial = evaluate(model, turn_joint(model, bent, hip, rotation, scale), goal_int,
-                         goal_flt)
+        trial = evaluate(model, turned(rotation), goal_int, goal_flt)
         history.append(trial.history_row())
         if answer is None or better(trial, answer, options):
             answer = trial

@@ -303,9 +303,9 @@ def joint_units(model: Model, node: int, scale: np.ndarray) -> list[Unit]:
         dof = int(model._col_int[column, 1])
         if model._dof_owner[dof] != node:
             continue
-        dofs = np.arange(dof, dof + (3 if kind == QUATERNION else 1))
-        if np.any(scale[dofs] > 0.0):
-            units.append(Unit(kind, node, column, coord, dofs))
+        end = dof + (3 if kind == QUATERNION else 1)
+        if scale[dof:end].max() > 0.0:
+            units.append(Unit(kind, node, column, coord, np.arange(dof, end)))
     return units
 
 
