@@ -21,6 +21,7 @@ from iksolve.geometry import (
     quat_to_rotvec,
     rotvec_to_matrix,
     rotvec_to_quat,
+    rpy_to_matrix,
     skew,
     triangle_area,
     triangle_normal,
@@ -103,6 +104,23 @@ def test_rotvec_to_matrix_matches_scipy(v):
     got = rotvec_to_matrix(v)
     assert got.shape == (3, 3)
     np.testing.assert_allclose(got, Rotation.from_rotvec(v).as_matrix(), atol=1e-12)
+
+
+@given(vec3)
+def test_rpy_to_matrix_is_scipy_s_extrinsic_xyz(rpy):
+    np.testing.assert_allclose(rpy_to_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(),
+                               atol=1e-12)
+
+
+def test_rpy_to_matrix_batches_and_names_bad_input():
+    angles = np.random.default_rng(2).uniform(-4.0, 4.0, (2, 5, 3))
+    batch = rpy_to_matrix(angles)
+    assert batch.shape == (2, 5, 3, 3)
+    np.testing.assert_allclose(batch[1, 3], rpy_to_matrix(angles[1, 3]), atol=0)
+    with pytest.raises(InputError, match="rpy must have shape"):
+        rpy_to_matrix([0.1, 0.2])
+    with pytest.raises(InputError, match="rpy must be finite"):
+        rpy_to_matrix([0.1, np.nan, 0.0])
 
 
 @pytest.mark.parametrize("v", SPECIAL_ROTVECS)

@@ -7,10 +7,19 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 import pytest
+import yourdfpy
 
 import iksolve as ik
 from iksolve.geometry import matrix_to_rotvec, rotvec_to_matrix
-from iksolve.io.urdf import Planar, load_urdf, read_urdf
+from iksolve.io.urdf import (
+    Planar,
+    _check_document,
+    _joint_record,
+    _parse_xml,
+    _Source,
+    load_urdf,
+    read_urdf,
+)
 
 FIXTURES = Path(__file__).resolve().parent / "data" / "urdf"
 ROBOTS = {
@@ -118,6 +127,29 @@ def test_real_robot_matches_pinocchio(name):
     assert len(followers) == len(urdf_mimics(path))
     assert set(model.dof_names) | set(urdf_mimics(path)) == set(pmodel.names[1:])
     assert len(model.joint_names) == sum(f.type == pin.FrameType.BODY for f in pmodel.frames)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_joint_values_match_yourdfpy(name):
+    path = robot_path(name)
+    source = _Source(str(path))
+    _, elements = _check_document(_parse_xml(path.read_bytes(), source, None), source)
+    ours = [_joint_record(element, source) for element in elements.values()]
+    theirs = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False,
+                                load_collision_meshes=False).robot.joints
+    assert [joint.name for joint in ours] == [joint.name for joint in theirs]
+    for mine, other in zip(ours, theirs, strict=True):
+        assert (mine.kind, mine.parent, mine.child) == (other.type, other.parent, other.child)
+        origin = np.eye(4) if other.origin is None else other.origin
+        np.testing.assert_allclose(mine.origin, origin, rtol=0, atol=1e-15, err_msg=mine.name)
+        np.testing.assert_array_equal(mine.axis, other.axis)
+        if mine.kind in ("revolute", "prismatic"):
+            assert mine.lower == (other.limit.lower or 0.0)
+            assert mine.upper == (other.limit.upper or 0.0)
+        assert (mine.mimic is None) == (other.mimic is None)
+        if mine.mimic is not None:
+            assert (mine.mimic.leader, mine.mimic.multiplier, mine.mimic.offset) == (
+                other.mimic.joint, other.mimic.multiplier, other.mimic.offset)
 
 
 @pytest.mark.parametrize("name", ["mimic", "planar", "floating", "root_last"])

@@ -55,11 +55,8 @@ def pose_matrix(position: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
 
     The rotation is ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``.
     """
-    roll, pitch, yaw = rpy
     pose = np.eye(4)
-    pose[:3, :3] = (geometry.rotvec_to_matrix((0.0, 0.0, yaw))
-                    @ geometry.rotvec_to_matrix((0.0, pitch, 0.0))
-                    @ geometry.rotvec_to_matrix((roll, 0.0, 0.0)))
+    pose[:3, :3] = geometry.rpy_to_matrix(rpy)
     pose[:3, 3] = position
     return pose
 

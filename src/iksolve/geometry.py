@@ -40,6 +40,7 @@ __all__ = [
     "quat_to_rotvec",
     "rotvec_to_matrix",
     "rotvec_to_quat",
+    "rpy_to_matrix",
     "skew",
     "triangle_area",
     "triangle_normal",
@@ -265,6 +266,35 @@ def matrix_to_rotvec(matrix: ArrayLike) -> np.ndarray:
     r = _as_rotation_matrix(matrix, "matrix")
     out = _loop_matrix_to_rotvec(_flat(r, (3, 3)))
     return _finite_result(out, "matrix").reshape((*r.shape[:-2], 3))
+
+
+def rpy_to_matrix(rpy: ArrayLike) -> np.ndarray:
+    """Convert URDF's fixed-axis roll-pitch-yaw angles to rotation matrices.
+
+    Args:
+        rpy: ``(*batch, 3)`` roll, pitch and yaw [rad], turns about the fixed x, y and z axes
+            in that order.
+
+    Returns:
+        ``(*batch, 3, 3)`` rotation matrices ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``.
+
+    Raises:
+        InputError: if `rpy` has the wrong shape or is not finite.
+    """
+    angles = _as_float_array(rpy, "rpy", (3,))
+    cr, cp, cy = np.moveaxis(np.cos(angles), -1, 0)
+    sr, sp, sy = np.moveaxis(np.sin(angles), -1, 0)
+    out = np.empty((*angles.shape[:-1], 3, 3))
+    out[..., 0, 0] = cy * cp
+    out[..., 0, 1] = cy * sp * sr - sy * cr
+    out[..., 0, 2] = cy * sp * cr + sy * sr
+    out[..., 1, 0] = sy * cp
+    out[..., 1, 1] = sy * sp * sr + cy * cr
+    out[..., 1, 2] = sy * sp * cr - cy * sr
+    out[..., 2, 0] = -sp
+    out[..., 2, 1] = cp * sr
+    out[..., 2, 2] = cp * cr
+    return out
 
 
 def rotvec_to_quat(rotvec: ArrayLike) -> np.ndarray:

@@ -1,15 +1,13 @@
 """Reader of URDF robot descriptions (``.urdf``): one model frame per link.
 
-The values are parsed by `yourdfpy`_, the maintained pure-Python URDF parser (typed
-dataclasses, origins composed as the spec says, no ROS or C++ toolchain; ``urdfpy`` is
-unmaintained and ``urdf_parser_py`` is tied to ROS). yourdfpy has no line numbers, raises
-bare ``KeyError``/``AttributeError``/``ValueError`` on broken input and silently re-reads
-malformed XML in recovery mode, so the file is first parsed strictly with lxml and every
-element the model uses is checked there: errors name the file, the line and the element.
-yourdfpy then gets only the kinematic part of the file (link names and joints; no visual,
-collision, inertial, material, transmission or gazebo content), loaded without a scene
-graph, so meshes are never opened and a typo in geometry does not stop a kinematic load.
-yourdfpy (and trimesh under it) is imported on first use, keeping ``import iksolve`` fast.
+The file is parsed strictly with lxml and every element the model uses is checked there:
+errors name the file, the line and the element. Only the kinematic part is read (links and
+joints: parent, child, origin, axis, limit, mimic); visual, collision, inertial, material,
+transmission and gazebo content are skipped, so meshes are never opened and a typo in
+geometry does not stop a kinematic load. The values are read here rather than by
+``yourdfpy``: it parsed the same few attributes, but importing it (and trimesh and
+scipy.spatial under it) took 0.5-1 s of a first solve; the tests check every robot of
+example-robot-data against yourdfpy's parse and pinocchio's forward kinematics.
 
 How a file becomes a model:
     * Each link is a frame named as the link. Its joint is the URDF joint whose child is
@@ -41,24 +39,20 @@ How a file becomes a model:
 from __future__ import annotations
 
 import difflib
-import io
 import math
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from lxml import etree
 
 from ..errors import FormatError, InputError, ModelError
+from ..geometry import rpy_to_matrix
 from ..joints import ROTATION, TRANSLATION, Fixed, Free, Hinge, Joint, Mimic, Primitive, Prismatic
 from ..model import Model, ModelBuilder
 from ._files import read_bytes
-
-if TYPE_CHECKING:
-    import yourdfpy
 
 MAX_BYTES = 64 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -69,7 +63,7 @@ JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "plan
 _SCALAR = ("revolute", "continuous", "prismatic")
 _USES_AXIS = (*_SCALAR, "planar")
 _NEEDS_LIMIT = ("revolute", "prismatic")
-# Joint children and attributes handed to yourdfpy; the numbers each attribute holds.
+# The joint children and attributes the model reads; the numbers each attribute holds.
 _KINEMATIC = {
     "parent": {"link": 0},
     "child": {"link": 0},
@@ -139,7 +133,7 @@ class _Mimic:
 
 @dataclass(frozen=True)
 class _Joint:
-    """One URDF joint as yourdfpy parsed it, with the line of its element.
+    """One URDF joint as read, with the line of its element.
 
     Attributes:
         name, kind, parent, child: the joint's name, type and link names.
@@ -347,53 +341,38 @@ def _check_mimic(joint: etree._Element, mimic: etree._Element,
         leader = None if follows is None else follows.get("joint")
 
 
-# ----------------------------------------------------------------- yourdfpy
-def _kinematic_copy(root: etree._Element, links: Iterable[str],
-                    joints: Iterable[etree._Element]) -> bytes:
-    """A ``<robot>`` of the link names and the joints' kinematic elements, serialised."""
-    robot = etree.Element("robot", name=root.get("name") or "robot")
-    for name in links:
-        etree.SubElement(robot, "link", name=name)
-    for joint in joints:
-        copy = etree.SubElement(robot, "joint", name=joint.get("name"), type=joint.get("type"))
-        for tag, attributes in _KINEMATIC.items():
-            part = joint.find(tag)
-            if part is not None:
-                etree.SubElement(copy, tag, {a: part.get(a) for a in attributes
-                                             if part.get(a) is not None})
-    return etree.tostring(robot)
+# ----------------------------------------------------------------- joint values
+def _values(joint: etree._Element, tag: str, attribute: str, default: list[float],
+            source: _Source) -> list[float]:
+    """The checked numbers of ``<tag attribute>`` in `joint`, `default` where absent."""
+    part = joint.find(tag)
+    if part is None or part.get(attribute) is None:
+        return default
+    return _numbers(joint.get("name"), part, attribute, len(default), source)
 
 
-def _read_joints(root: etree._Element, links: dict[str, etree._Element],
-                 joints: dict[str, etree._Element], source: _Source) -> list[_Joint]:
-    """The checked joints as yourdfpy parses them, in file order.
+def _joint_record(joint: etree._Element, source: _Source) -> _Joint:
+    """A checked ``<joint>`` (`_check_joint`) as a `_Joint`, with URDF's defaults filled in.
 
-    Raises:
-        FormatError: yourdfpy refuses what the checks let through (names the file only).
+    Defaults as the spec gives them: origin xyz and rpy 0, axis (1, 0, 0), a missing limit
+    ``lower``/``upper`` 0, mimic multiplier 1 and offset 0.
     """
-    import yourdfpy
-
-    data = _kinematic_copy(root, links, joints.values())
-    try:
-        robot = yourdfpy.URDF.load(io.BytesIO(data), build_scene_graph=False,
-                                   load_meshes=False, load_collision_meshes=False).robot
-    except (yourdfpy.URDFError, ValueError, KeyError, AttributeError, TypeError) as err:
-        raise source.error(f"yourdfpy cannot read the joints: {err!r}") from err
-    return [_joint_record(spec, element.sourceline)
-            for spec, element in zip(robot.joints, joints.values(), strict=True)]
-
-
-def _joint_record(spec: yourdfpy.Joint, line: int) -> _Joint:
-    """A `_Joint` from yourdfpy's parse, with URDF's defaults filled in."""
+    name, kind = joint.get("name"), joint.get("type")
+    origin = np.eye(4)
+    origin[:3, :3] = rpy_to_matrix(_values(joint, "origin", "rpy", [0.0, 0.0, 0.0], source))
+    origin[:3, 3] = _values(joint, "origin", "xyz", [0.0, 0.0, 0.0], source)
     lower, upper = -np.inf, np.inf
-    if spec.type in _NEEDS_LIMIT:
-        lower = 0.0 if spec.limit.lower is None else spec.limit.lower
-        upper = 0.0 if spec.limit.upper is None else spec.limit.upper
-    mimic = None if spec.mimic is None else _Mimic(spec.mimic.joint, float(spec.mimic.multiplier),
-                                                   float(spec.mimic.offset))
-    return _Joint(spec.name, spec.type, spec.parent, spec.child,
-                  np.eye(4) if spec.origin is None else np.asarray(spec.origin, dtype=float),
-                  np.asarray(spec.axis, dtype=float), float(lower), float(upper), mimic, line)
+    if kind in _NEEDS_LIMIT:
+        lower = _values(joint, "limit", "lower", [0.0], source)[0]
+        upper = _values(joint, "limit", "upper", [0.0], source)[0]
+    mimic = None
+    if joint.find("mimic") is not None:
+        mimic = _Mimic(joint.find("mimic").get("joint"),
+                       _values(joint, "mimic", "multiplier", [1.0], source)[0],
+                       _values(joint, "mimic", "offset", [0.0], source)[0])
+    return _Joint(name, kind, joint.find("parent").get("link"), joint.find("child").get("link"),
+                  origin, np.array(_values(joint, "axis", "xyz", [1.0, 0.0, 0.0], source)),
+                  lower, upper, mimic, joint.sourceline)
 
 
 # ----------------------------------------------------------------- the tree
@@ -545,7 +524,7 @@ def _model(root: etree._Element, source: _Source, base: str | None,
            tip: str | None) -> Model:
     """The model of a parsed URDF document (see `read_urdf`)."""
     links, joint_elements = _check_document(root, source)
-    joints = _read_joints(root, links, joint_elements, source)
+    joints = [_joint_record(joint, source) for joint in joint_elements.values()]
     tree = _tree(links, joints, source)
     kept = _kept_links(tree, base, tip, source)
     name = Path(source.path).stem if source.path else root.get("name") or "urdf"
