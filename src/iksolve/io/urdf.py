@@ -365,9 +365,9 @@ def _joint_record(joint: etree._Element, source: _Source) -> _Joint:
     if kind in _NEEDS_LIMIT:
         lower = _values(joint, "limit", "lower", [0.0], source)[0]
         upper = _values(joint, "limit", "upper", [0.0], source)[0]
-    mimic = None
-    if joint.find("mimic") is not None:
-        mimic = _Mimic(joint.find("mimic").get("joint"),
+    mimic, follows = None, joint.find("mimic")
+    if follows is not None:
+        mimic = _Mimic(follows.get("joint"),
                        _values(joint, "mimic", "multiplier", [1.0], source)[0],
                        _values(joint, "mimic", "offset", [0.0], source)[0])
     return _Joint(name, kind, joint.find("parent").get("link"), joint.find("child").get("link"),

@@ -79,8 +79,8 @@ def _closest_solution(solutions: list[np.ndarray], current: np.ndarray, lower: n
     """The best of equivalent angle triples (each angle also up to 2*pi), not yet clamped.
 
     Best: within the limits (else least outside them), then moving least from `current`.
-    Each angle picks its own 2*pi shift by that rule; triples compare by the sums. Plain
-    floats: numpy on 3-vectors cost ~0.1 ms a call here.
+    Each angle picks its own 2*pi shift by that rule; triples compare by the sums. In plain
+    floats: numpy's calls on 3-vectors made it the slowest step of a swivel search.
     """
     now, low, high = current.tolist(), lower.tolist(), upper.tolist()
     best, best_key = current, (np.inf, np.inf)
@@ -107,7 +107,7 @@ def _ball_turner(model: Model, state: State, node: int) -> Callable[[np.ndarray]
     joint_int, prim_int, prim_flt = model._joint_int, model._prim_int, model._prim_flt
     prims = range(joint_int[node, 1], joint_int[node, 2])
     coords = np.array([prim_int[p, 1] for p in prims])
-    axes = tuple(int(np.argmax(prim_flt[p, 0:3])) for p in prims)
+    i, j, k = (int(np.argmax(prim_flt[p, 0:3])) for p in prims)
     parent = joint_int[node, 0]
     before = model._origin[node, :3, :3]  # the joint frame's world rotation at zero angles
     if parent >= 0:
@@ -117,7 +117,7 @@ def _ball_turner(model: Model, state: State, node: int) -> Callable[[np.ndarray]
     lower, upper = model.lower[coords], model.upper[coords]
 
     def turned(rotation: np.ndarray) -> np.ndarray:
-        first = _euler_angles(before_t @ rotation @ frame, axes, current[2])  # type: ignore[arg-type]
+        first = _euler_angles(before_t @ rotation @ frame, (i, j, k), current[2])
         second = first + np.array([np.pi, np.pi - 2.0 * first[1], np.pi])
         q = state.q.copy()
         q[coords] = np.clip(_closest_solution([first, second], current, lower, upper),
