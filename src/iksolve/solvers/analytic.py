@@ -216,6 +216,12 @@ def _knee_terms(state: State, knee_column: int, hip: np.ndarray,
     return float(c0), 2.0 * float(np.hypot(sine, cosine)), float(np.arctan2(sine, cosine))
 
 
+def _reach(terms: tuple[float, float, float], current: float, angle: float) -> float:
+    """The hip-effector distance with the knee at `angle`; `terms` (`_knee_terms`) at `current`."""
+    c0, c1, psi = terms
+    return float(np.sqrt(max(c0 + c1 * np.cos(angle - current - psi), 0.0)))
+
+
 def _knee_angle(model: Model, state: State, coord: int, terms: tuple[float, float, float],
                 distance: float) -> float:
     """The knee coordinate that gives the hip-effector `distance`.
@@ -232,8 +238,7 @@ def _knee_angle(model: Model, state: State, coord: int, terms: tuple[float, floa
     if inside:
         return min(inside, key=lambda a: abs(a - current))
     ends = [x for x in (lower, upper) if np.isfinite(x)]
-    return min(ends, key=lambda a: abs(np.sqrt(max(c0 + c1 * np.cos(a - current - psi), 0.0))
-                                       - distance))
+    return min(ends, key=lambda a: abs(_reach(terms, current, a) - distance))
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -309,9 +314,8 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     q = state0.q.copy()
     distance = float(np.linalg.norm(target - hip_point))
     q[unit.coord] = _knee_angle(model, state0, unit.coord, terms, distance)
-    c0, c1, psi = terms
-    reach_gap = abs(np.sqrt(max(c0 + c1 * np.cos(q[unit.coord] - state0.q[unit.coord] - psi),
-                                0.0)) - distance)  # no swivel brings the effector closer
+    # no swivel brings the effector closer than the knee's distance allows
+    reach_gap = abs(_reach(terms, state0.q[unit.coord], q[unit.coord]) - distance)
     own = goal_flt[0, 20]
     closest = reach_gap + (own if own >= 0 else options.tolerance)
     bent = evaluate(model, q, goal_int, goal_flt)
