@@ -48,7 +48,6 @@ def main() -> None:
     args = parser.parse_args()
     import iksolve as ik
     from iksolve.kernels import single
-    from iksolve.solvers import _remembered_plan
 
     chain = peers.load_chain("panda", peers.robots_dir())
     goals = peers.make_goals(chain, args.goals, args.seed)
@@ -63,7 +62,7 @@ def main() -> None:
     options = {"tolerance": peers.POSITION_TOL, "angle_tolerance": peers.ANGLE_TOL}
     at_goal = ik.Pose(chain.tip, peers.fk(chain, model.rest_pose()))
     ik.solve(model, at_goal, **options)
-    plan = _remembered_plan(model, "dls", options)
+    plan = ik.Solver(model, "dls", **options).plan
     goal_int, goal_flt = at_goal.kernel_arrays(model)
     start = model._rest_start
     arguments = (start, *plan.packed, goal_int, goal_flt,

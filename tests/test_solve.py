@@ -11,7 +11,8 @@ from scipy.spatial.transform import Rotation
 import iksolve as ik
 from iksolve.figures import arm6, arm7
 from iksolve.kernels import single
-from iksolve.solvers import METHOD_NAMES, STATUSES, _remembered_plan
+from iksolve.solvers import METHOD_NAMES, STATUSES
+from iksolve.solvers.memo import last_solver, memo_of
 from small_figures import two_legs
 
 ARM = arm7()
@@ -228,7 +229,7 @@ def test_repeated_single_goal_path_matches_the_general_one():
     q0 = ARM.random_configuration(12)
     for start in (None, q0):
         ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # remembers this set-up
-        assert _remembered_plan(ARM, "dls", {"tolerance": 1e-6}) is not None
+        assert last_solver(ARM, "dls", {"tolerance": 1e-6}) is not None
         short = ik.solve(ARM, goal, q0=start, tolerance=1e-6)  # one goal: the short path
         listed = ik.solve(ARM, [goal], q0=start, tolerance=1e-6)  # the same system
         general = ik.solve(ARM, goal, q0=start, tolerance=1e-6,  # the general path: a mask
@@ -251,8 +252,8 @@ def test_methods_taking_turns_keep_their_remembered_set_ups():
     for method in ("dls", "lm", "dls"):
         ik.solve(ARM, goal, method=method, tolerance=1e-7)
     for method in ("dls", "lm"):
-        assert _remembered_plan(ARM, method, {"tolerance": 1e-7}).method == method
-    assert _remembered_plan(ARM, "lm", {"tolerance": 1e-6}) is None  # other options
+        assert last_solver(ARM, method, {"tolerance": 1e-7}).method == method
+    assert last_solver(ARM, "lm", {"tolerance": 1e-6}) is None  # other options
 
 
 def test_a_kept_result_holds_only_what_it_reports():
@@ -352,7 +353,7 @@ def test_remembered_options_still_take_effect_and_are_checked():
     assert ik.solve(ARM, goal, stiffness=np.ones(7)).success  # an array after a remembered set
     for i in range(100):  # many different option sets: the memory stays bounded
         ik.solve(ARM, goal, tolerance=1e-3 + 1e-5 * i)
-    assert len(ARM._plans) <= 64
+    assert len(memo_of(ARM).solvers) <= 64
 
 
 def test_target_clamp_shortens_steps_but_still_converges():
@@ -610,7 +611,7 @@ def test_restart_order_distances_match_the_stored_frames():
     target = ARM.fk(ARM.random_configuration(9))["flange"]
     goals = [ik.Pose("flange", target, weight=2.0), ik.Position("link3", (0.1, 0.2, 0.3))]
     turn = 0.25
-    got = _seed_distances(ARM._restart_table(0)[1], *encode_goals(ARM, goals), turn)
+    got = _seed_distances(ARM.restart_table(0)[1], *encode_goals(ARM, goals), turn)
     link3 = ARM.frame_index("link3")
     expected = 4.0 * (np.sum((world[:, flange, :3, 3] - target[:3, 3]) ** 2, axis=1)
                       + turn * 0.5 * np.sum((world[:, flange, :3, :3] - target[:3, :3]) ** 2,

@@ -11,13 +11,14 @@ from ccd_reference import reference_sweep
 from iksolve.figures import arm7
 from iksolve.goals import encode_goals
 from iksolve.kernels import ccd as kernel_ccd
-from iksolve.solvers import STATUSES, _scale
+from iksolve.solvers import STATUSES
 from iksolve.solvers.analytic import _closest_solution, solve_analytic
 from iksolve.solvers.ccd import State, _Sweep, evaluate, iterate, solve_ccd
 from iksolve.solvers.fabrik import solve_fabrik
 from iksolve.solvers.jacobian import goal_errors
 from iksolve.solvers.options import Options
 from iksolve.solvers.quasi_newton import solve_lbfgsb
+from iksolve.solvers.solver import _scale
 from small_figures import two_legs
 
 ARM = arm7()

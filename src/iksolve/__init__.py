@@ -22,8 +22,7 @@ from .joints import (
     Translation3,
 )
 from .model import Model, ModelBuilder, Node
-from .solvers import Options, Result, solve
-from .solvers.batch import BatchResult, solve_batch
+from .solvers import BatchResult, Options, Result, Solver, solve, solve_batch
 from .solvers.nonlinear import NonlinearResult, solve_nonlinear
 
 __version__ = "0.1.0"
@@ -51,6 +50,7 @@ __all__ = [
     "Pose",
     "Position",
     "Result",
+    "Solver",
     "solve",
     "Ball",
     "Channels",

@@ -26,8 +26,7 @@ from .figures import builtin_model, builtin_names
 from .goals import Goal, Pose, Position
 from .io import load
 from .model import Model
-from .solvers import METHOD_NAMES, Result
-from .solvers.batch import BatchResult, solve_batch
+from .solvers import METHOD_NAMES, BatchResult, Result, solve_batch
 from .solvers.jacobian import METHODS as BATCH_METHODS
 
 EXIT_OK, EXIT_NOT_REACHED, EXIT_BAD_INPUT = 0, 1, 2

@@ -71,6 +71,13 @@ def arm6() -> Model:
     return _serial_arm("arm6", _ARM6, "tool", (0.0, 0.0823, 0.0), (0.0, 0.0, _PI / 2))
 
 
+def humanoid() -> Model:
+    """The built-in humanoid skeleton (our own ``.skel``; y up, metres)."""
+    from .io import builtin_path, load_skel
+
+    return load_skel(builtin_path("humanoid"))
+
+
 def builtin_names() -> tuple[str, ...]:
     """Names accepted by `builtin_model`."""
     return ("arm6", "arm7", "humanoid")
@@ -87,7 +94,5 @@ def builtin_model(name: str) -> Model:
     if name == "arm6":
         return arm6()
     if name == "humanoid":
-        from .io import builtin_path, load_skel
-
-        return load_skel(builtin_path("humanoid"))
+        return humanoid()
     raise InputError(f"unknown built-in figure {name!r}; choose one of {builtin_names()}")

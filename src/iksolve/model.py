@@ -186,7 +186,7 @@ class Model:
         stiffness: (nv,) per-DOF stiffness.
 
     Frames, names, limits and stiffness are fixed once built (read-only arrays that cannot be
-    replaced either): the solvers' remembered set-ups are made from them. Build a new model
+    replaced either): `iksolve.Solver` plans are made from them. Build a new model
     to change them, or pass ``stiffness=`` to a solve.
     """
 
@@ -213,12 +213,22 @@ class Model:
         self._index = {n: i for i, n in enumerate(names)}
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
-        # solve set-ups by method and options, and the last one used per method (`solvers`)
-        self._plans: dict[tuple, tuple] = {}
-        self._last_setups: dict[str, tuple] = {}
-        self._seed_tables: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         # (1, 3) kernel rows of goals, by (kind, frame, other) and by the same as names
         self._goal_ints: dict[tuple[int, int | str, int | str | None], np.ndarray] = {}
+
+    _CACHES = frozenset(("_goal_ints", "_sample_range", "characteristic_length",
+                         "bone_length_stiffness", "_dof_owner"))
+
+    def __getstate__(self) -> dict[str, object]:
+        """The model's data without its caches of derived values, which are made when read.
+
+        So a model pickles the same before and after it was solved with.
+        """
+        return {k: v for k, v in self.__dict__.items() if k not in Model._CACHES}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self.__dict__["_goal_ints"] = {}
 
     # ----------------------------------------------------------------- flattening
     def _flatten(self) -> None:
@@ -511,41 +521,34 @@ class Model:
         """Stored random configurations (K, nq) and their world frames (K, nj, 4, 4).
 
         The restarts of the compiled solvers start from these, nearest to the goals first.
-        Drawn from ``default_rng([seed, 0x5EED])`` (not the stream of ``default_rng(seed)``)
-        and built once per seed (about 25 ms for 512); K = `RESTART_SEEDS`, fewer
-        for figures of many frames (the table stays under about 7 MB). Models with custom
-        joints get an empty table. The world frames are rebuilt from the solvers' layout
-        (`_restart_table`) on each call.
+        Drawn from ``default_rng([seed, 0x5EED])`` (not the stream of ``default_rng(seed)``),
+        about 25 ms for 512; K = `RESTART_SEEDS`, fewer for figures of many frames (the
+        table stays under about 7 MB). Models with custom joints get an empty table. A
+        `iksolve.Solver` builds the table once per model and seed (`restart_table`).
         """
-        configs, frames = self._restart_table(seed)
+        configs, frames = self.restart_table(seed)
         nj, count = frames.shape[0], frames.shape[2]
         world = np.zeros((count, nj, 4, 4))
         world[:, :, :3, :] = frames.transpose(2, 0, 1).reshape(count, nj, 3, 4)
         world[:, :, 3, 3] = 1.0
         return configs, world
 
-    def _restart_table(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    def restart_table(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
         """The stored configurations (K, nq) and their frames laid out for the solvers.
 
         The frames (nj, 12, K) hold, per frame, the 12 entries of the top three rows of its
         world transform, each a contiguous run over the K configurations (the scan of the
-        restart order streams them).
+        restart order streams them). Built anew on each call.
         """
-        table = self._seed_tables.get(seed)
-        if table is None:
-            most = 65536 // max(len(self.nodes), 1)
-            count = 0 if self.has_custom else max(16, min(RESTART_SEEDS, most))
-            rng = restart_stream(seed)
-            configs = np.array([self.random_configuration(rng) for _ in range(count)])
-            world = np.array([self.fk_array(q) for q in configs])
-            top_rows = world.reshape(count, len(self.nodes), 4, 4)[:, :, :3, :]
-            frames = np.ascontiguousarray(
-                top_rows.reshape(count, len(self.nodes), 12).transpose(1, 2, 0))
-            table = (configs.reshape(count, self.config_size), frames)
-            if len(self._seed_tables) >= 8:
-                self._seed_tables.clear()
-            self._seed_tables[seed] = table
-        return table
+        most = 65536 // max(len(self.nodes), 1)
+        count = 0 if self.has_custom else max(16, min(RESTART_SEEDS, most))
+        rng = restart_stream(seed)
+        configs = np.array([self.random_configuration(rng) for _ in range(count)])
+        world = np.array([self.fk_array(q) for q in configs])
+        top_rows = world.reshape(count, len(self.nodes), 4, 4)[:, :, :3, :]
+        frames = np.ascontiguousarray(
+            top_rows.reshape(count, len(self.nodes), 12).transpose(1, 2, 0))
+        return configs.reshape(count, self.config_size), frames
 
     @functools.cached_property
     def _sample_range(self) -> tuple[np.ndarray, np.ndarray]:

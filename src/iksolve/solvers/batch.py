@@ -1,4 +1,4 @@
-"""`solve_batch`: one effector, N targets, solved in compiled code over all cores."""
+"""Batches: one effector, N targets, solved in compiled code over all cores (`solve_batch`)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,7 @@ from ..errors import InputError
 from ..goals import Pose, Position, encode_goals
 from ..kernels import batch as kb
 from ..model import Model
-from .jacobian import METHODS, make_plan
-from .options import Options, stiffness_of
+from .jacobian import Plan
 from .result import STATUSES
 
 
@@ -89,43 +88,18 @@ def _starts(model: Model, q0: np.ndarray | None, count: int) -> np.ndarray:
     return np.stack([model.clamp_start(row, f"q0[{i}]") for i, row in enumerate(arr)])
 
 
-def solve_batch(
-    model: Model,
-    effector: str,
-    targets: np.ndarray,
-    q0: np.ndarray | None = None,
-    method: str = "dls",
-    trajectory: bool = False,
-    point: Sequence[float] | None = None,
-    **options: object,
-) -> BatchResult:
-    """Solve one effector for many targets: in parallel on all cores, or along a trajectory.
-
-    Args:
-        model: the figure (no custom joints).
-        effector: the frame that should reach each target.
-        targets: (N, 3) world points (position goals) or (N, 4, 4) world poses (pose goals).
-        q0: None (every target starts from the rest pose), one (nq,) start for all, or
-            (N, nq) starts, one per target (warm starts). Clamped to the limits (IKWarning).
-        method: a Jacobian method (dls, lm, pinv, cg, sdls, transpose, inverse).
-        trajectory: solve targets in order, each from the previous answer (q0 starts the
-            first); one core.
-        point: (3,) point on the effector (its local frame), default its origin.
-        **options: as for `iksolve.solve` (tolerance, restarts, seed, time_limit per target...).
-
-    Returns:
-        A `BatchResult` with one row per target.
+def run_batch(model: Model, plan: Plan, effector: str, targets: np.ndarray,
+              q0: np.ndarray | None, trajectory: bool,
+              point: Sequence[float] | None) -> BatchResult:
+    """`iksolve.solve_batch` with the compiled `plan` (see there for the arguments).
 
     Raises:
-        InputError: bad targets, q0, method, effector or option.
+        InputError: a model without DOFs, bad targets, q0 or effector; `inverse` with a
+            non-square system.
     """
-    if method not in METHODS:
-        raise InputError(f"solve_batch method must be one of {tuple(METHODS)}, got {method!r}")
-    if model.has_custom:
-        raise InputError("solve_batch: models with custom joints are not compiled")
+    method = plan.method
     if model.dof_count == 0:
         raise InputError(f"solve_batch: model {model.name!r} has no DOFs to solve for")
-    opts = Options.from_kwargs(options, method)
     arr, poses = _targets(targets)
     first = Pose(effector, arr[0], point=point) if poses else Position(effector, arr[0],
                                                                        point=point)
@@ -137,9 +111,8 @@ def solve_batch(
         goal_flts[:, 0, 6:15] = arr[:, :3, :3].reshape(len(arr), 9)
     else:
         goal_flts[:, 0, 3:6] = arr
-    if method == "inverse" and goal_int.shape[0] * (6 if poses else 3) != model.dof_count:
-        raise InputError("method 'inverse' needs as many goal rows as DOFs")
-    plan = make_plan(model, method, opts, 1.0 / stiffness_of(model, opts.stiffness))
+    if method == "inverse" and goal_int.shape[0] * (6 if poses else 3) != plan.free:
+        raise InputError("method 'inverse' needs as many goal rows as free DOFs")
     starts = _starts(model, q0, len(arr))
     q_out = starts.copy()
     info = np.zeros((len(arr), 4), dtype=np.int64)

@@ -12,6 +12,7 @@ from ..goals import row_count
 from ..kernels import goals as kgoals
 from ..kernels import single, steps
 from ..model import Model
+from .memo import restart_table
 from .options import Options
 from .result import BufferResult, Result
 
@@ -116,31 +117,30 @@ def _pack(model_arrays: tuple[np.ndarray, ...], search: tuple[np.ndarray, ...],
     return plan_int, plan_flt, seed_q, seed_frames
 
 
+def check_compiled(model: Model, method: str) -> None:
+    """InputError when `model` has custom joints, which the compiled `method` cannot move."""
+    if model.has_custom:
+        raise InputError(f"method {method!r}: models with custom joints are not compiled; "
+                         "use method='lbfgsb'")
+
+
 def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) -> Plan:
     """The `Plan` of `method` on `model` with `options` and column `scale` (nv,).
 
     Raises:
         InputError: a model with custom joints (not compiled).
     """
-    if model.has_custom:
-        raise InputError(f"method {method!r}: models with custom joints are not compiled; "
-                         "use method='lbfgsb'")
+    check_compiled(model, method)
     model_arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
                     model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
                     model._quat_q, model._quat_v, model.lower, model.upper)
-    search = (*model._sample_range, *model._restart_table(options.seed), model._rest, scale,
+    search = (*model._sample_range, *restart_table(model, options.seed), model._rest, scale,
               _step_limits(model, options))
     params = _parameters(model, options, method)
     free = int(np.count_nonzero(scale))
     direct = options.fallback is None and options.camera is None
     return Plan(method, options, free, direct, direct and free > 0 and method != "inverse",
                 model_arrays, search, params, _pack(model_arrays, search, params))
-
-
-def solve_jacobian(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
-                   method: str, options: Options, scale: np.ndarray) -> Result:
-    """Run the compiled loop for one of `METHODS`; see `iksolve.solve`."""
-    return solve_planned(model, goal_int, goal_flt, q0, make_plan(model, method, options, scale))
 
 
 def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
