@@ -15,11 +15,19 @@ import numpy as np
 
 from .errors import InputError
 from .kernels import goals as kernel_goals
+from .kernels.layout import (
+    AIM,
+    DISTANCE,
+    G_ROTATION,
+    G_TARGET,
+    GOAL_FLOATS,
+    KIND_ROWS,
+    ORIENTATION,
+    POSE,
+    POSITION,
+)
 from .model import Model
 
-POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
-ROWS = {POSITION: 3, ORIENTATION: 3, POSE: 6, AIM: 3, DISTANCE: 1}
-GOAL_FLOATS = kernel_goals.GOAL_FLOATS  # layout: see kernels/goals.py (and `Goal._store`)
 _ZERO3 = np.zeros(3)
 _ZERO3.flags.writeable = False
 _EYE9 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
@@ -104,12 +112,13 @@ class Goal:
                goal_distance: float = 0.0, **attributes: object) -> None:
         """Check the common fields, set every attribute and the encoded float row, once.
 
-        The row (GOAL_FLOATS,) is laid out as `iksolve.kernels.goals` reads it; -1 last: no
-        per-goal position tolerance.
+        The row (1, GOAL_FLOATS) holds the fields of `iksolve.kernels.layout.GOAL_FIELDS` in
+        their order (written out here: `layout.pack` costs microseconds per goal); the
+        tolerance -1: none of its own.
         """
         weight, point_arr, point_list = self._common(effector, weight, point)
         rows = np.array([[*point_list, *goal_point, *rotation, *goal_axis, weight,
-                          goal_distance, -1.0]])  # (1, GOAL_FLOATS), never written
+                          goal_distance, -1.0]])  # never written
         self.__dict__.update(effector=effector, weight=weight, point=point_arr, **attributes,
                              _rows=rows, _encoded=None)
 
@@ -222,8 +231,8 @@ class Pose(Goal):
         if target is None:
             row = self._rows[0]
             target = np.eye(4)
-            target[:3, :3] = row[6:15].reshape(3, 3)
-            target[:3, 3] = row[3:6]
+            target[:3, :3] = row[G_ROTATION:G_ROTATION + 9].reshape(3, 3)
+            target[:3, 3] = row[G_TARGET:G_TARGET + 3]
             target.flags.writeable = False
             self.__dict__["_target"] = target
         return target
@@ -304,4 +313,4 @@ def encode_goals(model: Model, goals: Goal | Sequence[Goal]) -> tuple[np.ndarray
 
 def row_count(ints: np.ndarray) -> int:
     """Number of residual rows of encoded goals."""
-    return int(sum(ROWS[int(k)] for k in ints[:, 0]))
+    return int(KIND_ROWS[ints[:, 0]].sum())

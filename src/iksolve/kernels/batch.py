@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .solve import I_SEED, solve
+from .layout import I_SEED, INFO_SIZE, N_ITERATIONS, N_RESTARTS, N_STATUS, N_SUCCESS
+from .solve import solve
 
 
 @njit(cache=True)
@@ -26,17 +27,17 @@ def _solve_row(i, q0, model, search, goal_int, goal_flts, fparams, iparams, q_ou
     sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit = search
     params = iparams.copy()
     params[I_SEED] = iparams[I_SEED] + i
-    row_info = np.zeros(6, dtype=np.int64)
+    row_info = np.zeros(INFO_SIZE, dtype=np.int64)
     no_history = np.empty((0, 3))
     per_goal = np.empty((goal_int.shape[0], 2))
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
           quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_frames, rest, scale,
           step_limit, goal_int, goal_flts[i], fparams, params, q_out[i], no_history,
           row_info, per_goal)
-    info[i, 0] = row_info[0]
-    info[i, 1] = row_info[1]
-    info[i, 2] = row_info[2]
-    info[i, 3] = row_info[5]
+    info[i, 0] = row_info[N_STATUS]
+    info[i, 1] = row_info[N_ITERATIONS]
+    info[i, 2] = row_info[N_RESTARTS]
+    info[i, 3] = row_info[N_SUCCESS]
     errors[i, 0] = max(0.0, per_goal[:, 0].max())
     errors[i, 1] = max(0.0, per_goal[:, 1].max())
 

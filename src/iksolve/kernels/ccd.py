@@ -18,10 +18,25 @@ from numba import njit
 
 from ..joints import QUATERNION, TRANSLATION
 from .clock import monotonic_seconds
-from .goals import ORIENTATION, POSE, POSITION, _world_point, evaluate_goals
+from .goals import _world_point, evaluate_goals
 from .kinematics import forward_kinematics, integrate
+from .layout import (
+    CONVERGED,
+    G_FRAME,
+    G_KIND,
+    G_POINT,
+    G_ROTATION,
+    G_TARGET,
+    G_WEIGHT,
+    LOCAL_MINIMUM,
+    MAX_ITERATIONS,
+    ORIENTATION,
+    POSE,
+    POSITION,
+    TIME_LIMIT,
+)
 from .rotation import rotvec_from_matrix
-from .solve import CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT, converged, max_errors
+from .solve import converged, max_errors
 
 _TWO_PI = 2.0 * np.pi
 _KABSCH_BIAS = 1e-10  # fraction of the pairs' scale added toward the identity (shortest arc)
@@ -75,26 +90,27 @@ def _unit_step(s: int, steps: np.ndarray, moves: np.ndarray, goal_int: np.ndarra
     for g in range(goal_int.shape[0]):
         if moves[s, g] == 0:
             continue
-        goal_kind, frame, w = goal_int[g, 0], goal_int[g, 1], goal_flt[g, 18]
+        goal_kind, frame, w = goal_int[g, G_KIND], goal_int[g, G_FRAME], goal_flt[g, G_WEIGHT]
         if goal_kind == POSITION or goal_kind == POSE:
-            point = _world_point(world, frame, goal_flt, g, 0)
+            point = _world_point(world, frame, goal_flt, g, G_POINT)
             weight = w * w
             if kind == TRANSLATION:
                 for i in range(3):
-                    shift += weight * (goal_flt[g, 3 + i] - point[i]) * axis[i]
+                    shift += weight * (goal_flt[g, G_TARGET + i] - point[i]) * axis[i]
                 weights += weight
             else:  # pairs: from the pivot to the point as it is, and as wanted
                 for i in range(3):
                     for k in range(3):
                         corr[i, k] += weight * (point[i] - pivot[i]) * (
-                            goal_flt[g, 3 + k] - pivot[k])
+                            goal_flt[g, G_TARGET + k] - pivot[k])
         if (goal_kind == ORIENTATION or goal_kind == POSE) and kind != TRANSLATION:
             # the frame axes R[:, k] should be T[:, k]: sum_k R[:, k] T[:, k]^T = R T^T
             weight = 0.5 * w * w
             for i in range(3):
                 for k in range(3):
                     for j in range(3):
-                        corr[i, k] += weight * world[frame, i, j] * goal_flt[g, 6 + 3 * k + j]
+                        corr[i, k] += (weight * world[frame, i, j]
+                                       * goal_flt[g, G_ROTATION + 3 * k + j])
     for i in range(q.shape[0]):
         out[i] = q[i]
     if kind == TRANSLATION:
@@ -173,7 +189,7 @@ def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
     `min_progress` (relative) is a stall, `stall_iterations` in a row end the attempt. The
     state arrays (as in `ccd_sweep`, with its `problem`) end at the best state; `history`
     (rows, 3) gets a row for the start and one per sweep, as long as it has room. Returns the
-    status code (the order of `iksolve.solvers.result.STATUSES`), the sweeps taken and the
+    status code (`iksolve.kernels.layout.STATUSES`), the sweeps taken and the
     best state's cost.
     """
     q, world, col_axis, col_point, residual, errors = state

@@ -1,9 +1,7 @@
 """Compiled goal residuals and Jacobian rows, stacked for all goals.
 
-Goal arrays (see `iksolve.goals`): ``goal_int`` (ng, 3) = kind, frame, other frame (-1);
-``goal_flt`` (ng, 21) = local point [0:3], target point or other frame's local point [3:6],
-target rotation row-major [6:15], local aim axis [15:18], weight [18], distance [19], and the
-goal's own position tolerance [20] (negative: the solve's tolerance applies).
+Goal arrays (see `iksolve.goals`): ``goal_int`` (ng, GOAL_INTS) and ``goal_flt``
+(ng, GOAL_FLOATS), their columns named in `iksolve.kernels.layout`.
 Residual rows are ``weight * (g - f(q))``; Jacobian rows are ``weight * df/dq``.
 """
 
@@ -13,10 +11,26 @@ import numpy as np
 from numba import njit
 
 from .kinematics import forward_kinematics, jacobian_at, jacobian_rows_at
+from .layout import (
+    AIM,
+    DISTANCE,
+    G_AXIS,
+    G_DISTANCE,
+    G_FRAME,
+    G_KIND,
+    G_OTHER,
+    G_POINT,
+    G_ROTATION,
+    G_TARGET,
+    G_TOLERANCE,
+    G_WEIGHT,
+    KIND_ROWS,
+    ORIENTATION,
+    POSE,
+    POSITION,
+)
 from .rotation import rotvec_from_matrix_scalars
 
-POSITION, ORIENTATION, POSE, AIM, DISTANCE = 0, 1, 2, 3, 4
-GOAL_FLOATS = 21
 _DEGENERATE = 1e-12
 POSE_OK, POSE_NOT_FINITE, POSE_NOT_ROTATION, POSE_NOT_RIGID = 0, 1, 2, 3
 _ROTATION_SLACK = 1e-6  # largest defect of R R^T from the identity that counts as a rotation
@@ -51,12 +65,12 @@ def pose_row(matrix: np.ndarray, point: np.ndarray, weight: float, row: np.ndarr
         return POSE_NOT_RIGID
     row[0, :] = 0.0
     for k in range(3):
-        row[0, k] = point[k]
-        row[0, 3 + k] = matrix[k, 3]
+        row[0, G_POINT + k] = point[k]
+        row[0, G_TARGET + k] = matrix[k, 3]
         for col in range(3):
-            row[0, 6 + 3 * k + col] = matrix[k, col]
-    row[0, 18] = weight
-    row[0, 20] = -1.0  # no per-goal position tolerance
+            row[0, G_ROTATION + 3 * k + col] = matrix[k, col]
+    row[0, G_WEIGHT] = weight
+    row[0, G_TOLERANCE] = -1.0  # no per-goal position tolerance
     return POSE_OK
 
 
@@ -65,9 +79,7 @@ def goal_rows(goal_int: np.ndarray) -> np.ndarray:
     """First residual row of each goal, (ng + 1,) with the total row count last."""
     out = np.zeros(goal_int.shape[0] + 1, dtype=np.int64)
     for g in range(goal_int.shape[0]):
-        kind = goal_int[g, 0]
-        rows = 6 if kind == POSE else (1 if kind == DISTANCE else 3)
-        out[g + 1] = out[g] + rows
+        out[g + 1] = out[g] + KIND_ROWS[goal_int[g, G_KIND]]
     return out
 
 
@@ -89,8 +101,8 @@ def _other_point(world: np.ndarray, other: int, flt: np.ndarray,
                  g: int) -> tuple[float, float, float]:
     """A distance goal's second point: its world target, or its point carried by `other`."""
     if other < 0:
-        return flt[g, 3], flt[g, 4], flt[g, 5]
-    return _world_point(world, other, flt, g, 3)
+        return flt[g, G_TARGET], flt[g, G_TARGET + 1], flt[g, G_TARGET + 2]
+    return _world_point(world, other, flt, g, G_TARGET)
 
 
 @njit(cache=True, inline="always")
@@ -101,9 +113,10 @@ def _turn_rotvec(world: np.ndarray, frame: int, flt: np.ndarray,
     Reads the arrays into scalars once: every array handed on to a compiled helper costs
     atomic reference-count updates, so the helpers called here take scalars only.
     """
-    t00, t01, t02 = flt[g, 6], flt[g, 7], flt[g, 8]
-    t10, t11, t12 = flt[g, 9], flt[g, 10], flt[g, 11]
-    t20, t21, t22 = flt[g, 12], flt[g, 13], flt[g, 14]
+    at = G_ROTATION
+    t00, t01, t02 = flt[g, at], flt[g, at + 1], flt[g, at + 2]
+    t10, t11, t12 = flt[g, at + 3], flt[g, at + 4], flt[g, at + 5]
+    t20, t21, t22 = flt[g, at + 6], flt[g, at + 7], flt[g, at + 8]
     r00, r01, r02 = world[frame, 0, 0], world[frame, 0, 1], world[frame, 0, 2]
     r10, r11, r12 = world[frame, 1, 0], world[frame, 1, 1], world[frame, 1, 2]
     r20, r21, r22 = world[frame, 2, 0], world[frame, 2, 1], world[frame, 2, 2]
@@ -126,16 +139,16 @@ def evaluate_goals(
 ) -> None:
     """Residuals (m,) and per-goal errors (ng, 2): position [units] and angle [rad], -1 if n/a."""
     for g in range(goal_int.shape[0]):
-        kind, frame, other = goal_int[g, 0], goal_int[g, 1], goal_int[g, 2]
-        w = goal_flt[g, 18]
+        kind, frame, other = goal_int[g, G_KIND], goal_int[g, G_FRAME], goal_int[g, G_OTHER]
+        w = goal_flt[g, G_WEIGHT]
         r0 = rows[g]
-        p = _world_point(world, frame, goal_flt, g, 0)
+        p = _world_point(world, frame, goal_flt, g, G_POINT)
         errors[g, 0] = -1.0
         errors[g, 1] = -1.0
         if kind == POSITION or kind == POSE:
             sq = 0.0
             for r in range(3):
-                d = goal_flt[g, 3 + r] - p[r]
+                d = goal_flt[g, G_TARGET + r] - p[r]
                 residual[r0 + r] = w * d
                 sq += d * d
             errors[g, 0] = np.sqrt(sq)
@@ -163,8 +176,8 @@ def evaluate_goals(
         if kind == DISTANCE:
             q = _other_point(world, other, goal_flt, g)
             dist = np.sqrt((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2)
-            residual[r0] = w * (goal_flt[g, 19] - dist)
-            errors[g, 0] = abs(goal_flt[g, 19] - dist)
+            residual[r0] = w * (goal_flt[g, G_DISTANCE] - dist)
+            errors[g, 0] = abs(goal_flt[g, G_DISTANCE] - dist)
 
 
 @njit(cache=True, inline="always")
@@ -175,13 +188,12 @@ def _aim_vectors(world: np.ndarray, frame: int, flt: np.ndarray, g: int,
 
     Returned as scalars: axis (3), direction (3), distance.
     """
-    a = (world[frame, 0, 0] * flt[g, 15] + world[frame, 0, 1] * flt[g, 16]
-         + world[frame, 0, 2] * flt[g, 17],
-         world[frame, 1, 0] * flt[g, 15] + world[frame, 1, 1] * flt[g, 16]
-         + world[frame, 1, 2] * flt[g, 17],
-         world[frame, 2, 0] * flt[g, 15] + world[frame, 2, 1] * flt[g, 16]
-         + world[frame, 2, 2] * flt[g, 17])
-    k0, k1, k2 = flt[g, 3] - p[0], flt[g, 4] - p[1], flt[g, 5] - p[2]
+    x, y, z = flt[g, G_AXIS], flt[g, G_AXIS + 1], flt[g, G_AXIS + 2]
+    a = (world[frame, 0, 0] * x + world[frame, 0, 1] * y + world[frame, 0, 2] * z,
+         world[frame, 1, 0] * x + world[frame, 1, 1] * y + world[frame, 1, 2] * z,
+         world[frame, 2, 0] * x + world[frame, 2, 1] * y + world[frame, 2, 2] * z)
+    k0, k1, k2 = (flt[g, G_TARGET] - p[0], flt[g, G_TARGET + 1] - p[1],
+                  flt[g, G_TARGET + 2] - p[2])
     length = np.sqrt(k0 ** 2 + k1 ** 2 + k2 ** 2)
     if length > _DEGENERATE:
         k0, k1, k2 = k0 / length, k1 / length, k2 / length
@@ -206,10 +218,10 @@ def goal_jacobian(
     """Stacked Jacobian rows (m, nv) of all goals' f(q); scratch buffers are (6, nv)."""
     nv = out.shape[1]
     for g in range(goal_int.shape[0]):
-        kind, frame, other = goal_int[g, 0], goal_int[g, 1], goal_int[g, 2]
-        w = goal_flt[g, 18]
+        kind, frame, other = goal_int[g, G_KIND], goal_int[g, G_FRAME], goal_int[g, G_OTHER]
+        w = goal_flt[g, G_WEIGHT]
         r0 = rows[g]
-        p = _world_point(world, frame, goal_flt, g, 0)
+        p = _world_point(world, frame, goal_flt, g, G_POINT)
         if kind == POSITION or kind == ORIENTATION or kind == POSE:
             jacobian_rows_at(joint_int, col_int, col_mult, col_axis, col_point, frame, p[0],
                              p[1], p[2], w, out, r0 if kind != ORIENTATION else -1,

@@ -1,22 +1,13 @@
 """The compiled solve loop for the Jacobian methods: FK, goals, step, limits, stopping, restarts.
 
-Python (`iksolve.solve`) only packs arrays and reads the answer. Parameter vectors:
+Python (`iksolve.solve`) only packs arrays and reads the answer. The parameter vectors
+``fparams`` and ``iparams``, the ``info`` it reports and the goal rows are laid out in
+`iksolve.kernels.layout`; ``errors_out`` (ng, 2) gets the position and angle error of each
+goal at the answer (-1 where a goal has no such part).
 
-``fparams``: tolerance [units], angle tolerance [rad], max step for rotations [rad], max step
-for translations [units], rest weight, damping [units], time limit [s], min progress
-(relative cost decrease that counts), pinv cut (relative singular value), SDLS gamma max [rad],
-target clamp [units] (largest position error a step aims to remove, inf: off), seed turn
-weight [units^2] (what a squared angle counts for against squared distances when restarts
-pick the stored configurations nearest the goals).
-
-``iparams``: method, max iterations per attempt, restarts, seed, stall iterations (steps
-without progress before `local_minimum`), CG iterations, plateau steps (an attempt also
-stops at `local_minimum` when its best cost has not fallen by `PLATEAU_DROP` within that
-many steps, or within `PLATEAU_STEPS_PUSHING` while a DOF pushes against a limit; 0: off).
-
-``info`` out: status, iterations, restarts used, history length, singular flag, and 1 when
-the answer meets the tolerances (0 otherwise); ``errors_out`` (ng, 2): position and angle
-error of each goal at the answer (-1 where a goal has no such part).
+An attempt also stops at `local_minimum` when its best cost has not fallen by `PLATEAU_DROP`
+within ``plateau_steps`` steps, or within `PLATEAU_STEPS_PUSHING` while a DOF pushes against
+a limit (0: off).
 """
 
 from __future__ import annotations
@@ -25,15 +16,56 @@ import numpy as np
 from numba import njit
 
 from .clock import monotonic_seconds
-from .goals import DISTANCE, ORIENTATION, POSE, POSITION, evaluate_goals, goal_jacobian
+from .goals import evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
-from .steps import (
+from .layout import (
     CG,
+    CONVERGED,
+    DISTANCE,
+    F_ANGLE_TOL,
+    F_DAMPING,
+    F_GAMMA,
+    F_PINV_CUT,
+    F_PROGRESS,
+    F_REST,
+    F_SEED_TURN,
+    F_TARGET_CLAMP,
+    F_TIME,
+    F_TOL,
+    G_FRAME,
+    G_KIND,
+    G_POINT,
+    G_ROTATION,
+    G_TARGET,
+    G_TOLERANCE,
+    G_WEIGHT,
+    I_CG,
+    I_MAX_ITER,
+    I_METHOD,
+    I_PLATEAU,
+    I_RESTARTS,
+    I_SEED,
+    I_STALL,
     INVERSE,
+    KIND_ROWS,
     LM,
+    LOCAL_MINIMUM,
+    MAX_ITERATIONS,
+    N_HISTORY,
+    N_ITERATIONS,
+    N_RESTARTS,
+    N_SINGULAR,
+    N_STATUS,
+    N_SUCCESS,
+    ORIENTATION,
     PINV,
+    POSE,
+    POSITION,
     SDLS,
+    TIME_LIMIT,
     TRANSPOSE,
+)
+from .steps import (
     cg_step_into,
     damped_step_into,
     dot,
@@ -45,10 +77,6 @@ from .steps import (
 )
 from .unmanaged import unmanaged, view_of
 
-CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3
-(F_TOL, F_ANGLE_TOL, F_STEP_ROT, F_STEP_TRANS, F_REST, F_DAMPING, F_TIME, F_PROGRESS,
- F_PINV_CUT, F_GAMMA, F_TARGET_CLAMP, F_SEED_TURN) = range(12)
-I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG, I_PLATEAU = range(7)
 PLATEAU_DROP = 0.1  # relative fall of an attempt's best cost that counts as getting closer
 PLATEAU_STEPS_PUSHING = 2
 _LM_MAX_DAMPING = 1e10
@@ -66,10 +94,10 @@ _integrate = njit(cache=True, inline="always")(integrate.py_func)
 def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: float) -> bool:
     """True when every goal's position and angle errors (ng, 2) are within tolerance.
 
-    A goal's own position tolerance (``goal_flt[g, 20] >= 0``) replaces `tol`.
+    A goal's own position tolerance (column `G_TOLERANCE`, when >= 0) replaces `tol`.
     """
     for g in range(errors.shape[0]):
-        own = goal_flt[g, 20]
+        own = goal_flt[g, G_TOLERANCE]
         if errors[g, 0] > (own if own >= 0.0 else tol) or errors[g, 1] > angle_tol:
             return False
     return True
@@ -100,8 +128,7 @@ def _goal_rows_into(goal_int: np.ndarray, out: np.ndarray) -> None:
     """`goals.goal_rows` into out (ng + 1,): first row of each goal, the row count last."""
     out[0] = 0
     for g in range(goal_int.shape[0]):
-        kind = goal_int[g, 0]
-        out[g + 1] = out[g] + (6 if kind == POSE else (1 if kind == DISTANCE else 3))
+        out[g + 1] = out[g] + KIND_ROWS[goal_int[g, G_KIND]]
 
 
 @njit(cache=True)
@@ -109,7 +136,7 @@ def _block_count(goal_int: np.ndarray) -> int:
     """Number of SDLS effector blocks: two per pose goal, one per other goal."""
     count = 0
     for g in range(goal_int.shape[0]):
-        count += 2 if goal_int[g, 0] == POSE else 1
+        count += 2 if goal_int[g, G_KIND] == POSE else 1
     return count
 
 
@@ -119,7 +146,7 @@ def _row_blocks_into(goal_int: np.ndarray, rows: np.ndarray, out: np.ndarray) ->
     out[0] = 0
     b = 1
     for g in range(goal_int.shape[0]):
-        kind = goal_int[g, 0]
+        kind = goal_int[g, G_KIND]
         if kind == DISTANCE:
             out[b] = rows[g] + 1
         elif kind == POSE:
@@ -151,10 +178,10 @@ def _clamp_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
                     rows: np.ndarray, clamp: float) -> None:
     """Shorten each goal's position part of e (m,) to at most `clamp` (Buss), in place."""
     for g in range(goal_int.shape[0]):
-        kind = goal_int[g, 0]
+        kind = goal_int[g, G_KIND]
         if kind == POSITION or kind == POSE:
             r0 = rows[g]
-            limit = clamp * goal_flt[g, 18]
+            limit = clamp * goal_flt[g, G_WEIGHT]
             norm = np.sqrt(e[r0] ** 2 + e[r0 + 1] ** 2 + e[r0 + 2] ** 2)
             if norm > limit:
                 for r in range(3):
@@ -175,10 +202,10 @@ def _screw_targets(target: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarra
     ``c = (1 - (t/2) cot(t/2)) / t^2``, t = |phi|.
     """
     for g in range(goal_int.shape[0]):
-        if goal_int[g, 0] != POSE:
+        if goal_int[g, G_KIND] != POSE:
             continue
         r0 = rows[g]
-        w = goal_flt[g, 18]
+        w = goal_flt[g, G_WEIGHT]
         x, y, z = target[r0 + 3] / w, target[r0 + 4] / w, target[r0 + 5] / w
         dx, dy, dz = target[r0], target[r0 + 1], target[r0 + 2]
         t2 = x * x + y * y + z * z
@@ -246,13 +273,13 @@ def _seed_distances(seed_frames: np.ndarray, goal_int: np.ndarray, goal_flt: np.
     count = seed_frames.shape[2]
     out = np.zeros(count)
     for g in range(goal_int.shape[0]):
-        kind, frame = goal_int[g, 0], goal_int[g, 1]
-        w2 = goal_flt[g, 18] ** 2
+        kind, frame = goal_int[g, G_KIND], goal_int[g, G_FRAME]
+        w2 = goal_flt[g, G_WEIGHT] ** 2
         f = seed_frames[frame]
         if kind == POSITION or kind == POSE:
-            l0, l1, l2 = goal_flt[g, 0], goal_flt[g, 1], goal_flt[g, 2]
+            l0, l1, l2 = goal_flt[g, G_POINT], goal_flt[g, G_POINT + 1], goal_flt[g, G_POINT + 2]
             for r in range(3):  # row r of the transform: entries 4r .. 4r + 3
-                target = goal_flt[g, 3 + r]
+                target = goal_flt[g, G_TARGET + r]
                 for k in range(count):
                     d = target - (f[4 * r, k] * l0 + f[4 * r + 1, k] * l1
                                   + f[4 * r + 2, k] * l2 + f[4 * r + 3, k])
@@ -261,7 +288,7 @@ def _seed_distances(seed_frames: np.ndarray, goal_int: np.ndarray, goal_flt: np.
             half = 0.5 * turn_weight * w2
             for r in range(3):
                 for c in range(3):
-                    target = goal_flt[g, 6 + 3 * r + c]
+                    target = goal_flt[g, G_ROTATION + 3 * r + c]
                     for k in range(count):
                         d = target - f[4 * r + c, k]
                         out[k] += half * (d * d)
@@ -630,9 +657,9 @@ def _solve_in(
         if monotonic_seconds() - t_start > fparams[F_TIME]:
             out_of_time = True
             break
-    info[0] = TIME_LIMIT if (out_of_time and not best_done) else best_status
-    info[1] = total
-    info[2] = attempts
-    info[3] = hist_len
-    info[4] = 1 if singular else 0
-    info[5] = 1 if best_done else 0
+    info[N_STATUS] = TIME_LIMIT if (out_of_time and not best_done) else best_status
+    info[N_ITERATIONS] = total
+    info[N_RESTARTS] = attempts
+    info[N_HISTORY] = hist_len
+    info[N_SINGULAR] = 1 if singular else 0
+    info[N_SUCCESS] = 1 if best_done else 0

@@ -28,6 +28,7 @@ from ..errors import InputError
 from ..geometry import align_axis_angle
 from ..goals import POSITION
 from ..joints import QUATERNION
+from ..kernels.layout import G_TARGET, G_TOLERANCE
 from ..kernels.rotation import axis_angle_matrix
 from ..model import Model
 from .ccd import (
@@ -305,7 +306,7 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     state0 = evaluate(model, q0, goal_int, goal_flt)
     unit = joint_units(model, knee, scale)[0]
     hip_point = state0.world[hip, :3, 3].copy()
-    target = goal_flt[0, 3:6]
+    target = goal_flt[0, G_TARGET:G_TARGET + 3]
     terms = _knee_terms(state0, unit.column, hip_point, world_points(state0, goal_int,
                                                                        goal_flt)[0])
     if terms[1] <= _DEGENERATE * max(terms[0], _DEGENERATE):
@@ -316,7 +317,7 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     q[unit.coord] = _knee_angle(model, state0, unit.coord, terms, distance)
     # no swivel brings the effector closer than the knee's distance allows
     reach_gap = abs(_reach(terms, state0.q[unit.coord], q[unit.coord]) - distance)
-    own = goal_flt[0, 20]
+    own = goal_flt[0, G_TOLERANCE]
     closest = reach_gap + (own if own >= 0 else options.tolerance)
     bent = evaluate(model, q, goal_int, goal_flt)
     pole = None if options.pole is None else np.asarray(options.pole, dtype=float)

@@ -10,6 +10,7 @@ import numpy as np
 from ..errors import InputError
 from ..goals import Pose, Position, encode_goals
 from ..kernels import batch as kb
+from ..kernels.layout import G_ROTATION, G_TARGET
 from ..model import Model
 from .jacobian import Plan
 from .result import STATUSES
@@ -107,10 +108,10 @@ def run_batch(model: Model, plan: Plan, effector: str, targets: np.ndarray,
     goal_flts = np.repeat(goal_row[None], len(arr), axis=0)
     if poses:
         _check_rotations(arr)
-        goal_flts[:, 0, 3:6] = arr[:, :3, 3]
-        goal_flts[:, 0, 6:15] = arr[:, :3, :3].reshape(len(arr), 9)
+        goal_flts[:, 0, G_TARGET:G_TARGET + 3] = arr[:, :3, 3]
+        goal_flts[:, 0, G_ROTATION:G_ROTATION + 9] = arr[:, :3, :3].reshape(len(arr), 9)
     else:
-        goal_flts[:, 0, 3:6] = arr
+        goal_flts[:, 0, G_TARGET:G_TARGET + 3] = arr
     if method == "inverse" and goal_int.shape[0] * (6 if poses else 3) != plan.free:
         raise InputError("method 'inverse' needs as many goal rows as free DOFs")
     starts = _starts(model, q0, len(arr))

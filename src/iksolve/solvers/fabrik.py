@@ -34,6 +34,7 @@ import numpy as np
 
 from ..goals import POSITION
 from ..joints import TRANSLATION
+from ..kernels.layout import G_TARGET, G_WEIGHT
 from ..model import Model
 from .analytic import has_full_rotation, turn_joint
 from .ccd import (
@@ -80,7 +81,7 @@ class _Points:
         self.slides = [(u, np.flatnonzero(moves[j])) for j in range(len(model.nodes))
                        for u in joint_units(model, j, scale) if u.kind == TRANSLATION
                        and moves[j].any()]
-        self.weight_sq = goal_flt[:, 18] ** 2
+        self.weight_sq = goal_flt[:, G_WEIGHT] ** 2
         point_of = {j: k for k, j in enumerate(self.joints)}
         nb = len(self.joints)
         self.parent = np.full(nb + goal_int.shape[0], -1)
@@ -90,7 +91,7 @@ class _Points:
             self.parent[nb + g] = self._bending_ancestor(int(frame), point_of)
         self.children = [np.flatnonzero(self.parent == k) for k in range(len(self.parent))]
         self.below = [self._subtree(k) for k in range(nb)]
-        self.targets = goal_flt[:, 3:6]
+        self.targets = goal_flt[:, G_TARGET:G_TARGET + 3]
 
     def _bending_ancestor(self, frame: int, point_of: dict[int, int]) -> int:
         """The point of the nearest bending joint at or above `frame`, -1 if none."""

@@ -10,14 +10,14 @@ import numpy as np
 from ..errors import InputError
 from ..goals import row_count
 from ..kernels import goals as kgoals
-from ..kernels import single, steps
+from ..kernels import layout, single
+from ..kernels.solve import converged
 from ..model import Model
 from .memo import restart_table
 from .options import Options
 from .result import BufferResult, Result
 
-METHODS = {"inverse": steps.INVERSE, "pinv": steps.PINV, "transpose": steps.TRANSPOSE,
-           "dls": steps.DLS, "sdls": steps.SDLS, "lm": steps.LM, "cg": steps.CG}
+METHODS = layout.METHOD_CODES
 
 
 def _step_limits(model: Model, options: Options) -> np.ndarray:
@@ -27,22 +27,24 @@ def _step_limits(model: Model, options: Options) -> np.ndarray:
 
 
 def _parameters(model: Model, options: Options, method: str) -> tuple[np.ndarray, np.ndarray]:
-    damping = options.damping
-    if damping is None:
-        damping = 0.01 * model.characteristic_length
-    fparams = np.array([
-        options.tolerance, options.angle_tolerance, options.max_step,
-        options.max_step * model.characteristic_length, options.rest_weight, damping,
-        np.inf if options.time_limit is None else options.time_limit, options.min_progress,
-        options.pinv_cut, options.sdls_gamma,
-        np.inf if options.target_clamp is None else options.target_clamp,
-        (model.characteristic_length / 3.0) ** 2,
-    ])
-    iparams = np.array([
-        METHODS[method], options.max_iterations, options.restarts, options.seed,
-        options.stall_iterations, options.cg_iterations or model.dof_count,
-        options.plateau_steps,
-    ], dtype=np.int64)
+    """The kernel's ``(fparams, iparams)`` (`iksolve.kernels.layout`) for `method`."""
+    length = model.characteristic_length
+    fparams = layout.pack(layout.FLOAT_PARAMS, {
+        "tolerance": options.tolerance, "angle_tolerance": options.angle_tolerance,
+        "step_rotation": options.max_step, "step_translation": options.max_step * length,
+        "rest_weight": options.rest_weight,
+        "damping": 0.01 * length if options.damping is None else options.damping,
+        "time_limit": np.inf if options.time_limit is None else options.time_limit,
+        "min_progress": options.min_progress, "pinv_cut": options.pinv_cut,
+        "sdls_gamma": options.sdls_gamma,
+        "target_clamp": np.inf if options.target_clamp is None else options.target_clamp,
+        "seed_turn": (length / 3.0) ** 2})
+    iparams = layout.pack(layout.INT_PARAMS, {
+        "method": METHODS[method], "max_iterations": options.max_iterations,
+        "restarts": options.restarts, "seed": options.seed,
+        "stall_iterations": options.stall_iterations,
+        "cg_iterations": options.cg_iterations or model.dof_count,
+        "plateau_steps": options.plateau_steps}).astype(np.int64)
     return fparams, iparams
 
 
@@ -65,10 +67,7 @@ def goal_errors(model: Model, q: np.ndarray, goal_int: np.ndarray,
 
 def within_tolerance(errors: np.ndarray, goal_flt: np.ndarray, options: Options) -> bool:
     """True when per-goal errors (ng, 2) meet the tolerances (a goal's own, else the solve's)."""
-    for (position, angle), own in zip(errors.tolist(), goal_flt[:, 20].tolist(), strict=True):
-        if position > (own if own >= 0 else options.tolerance) or angle > options.angle_tolerance:
-            return False
-    return True
+    return bool(converged(errors, goal_flt, options.tolerance, options.angle_tolerance))
 
 
 @dataclass(frozen=True)
@@ -103,18 +102,15 @@ class Plan:
 
 def _pack(model_arrays: tuple[np.ndarray, ...], search: tuple[np.ndarray, ...],
           params: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, ...]:
-    """The layout of `iksolve.kernels.single` from the kernel's separate arguments."""
-    (joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v, quat_q,
-     quat_v, lower, upper) = model_arrays
-    sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit = search
-    fparams, iparams = params
-    counts = [len(joint_int), len(prim_int), len(col_int), len(scalar_q), len(quat_q),
-              len(lower), len(scale)]
-    plan_int = np.concatenate([counts, joint_int.ravel(), prim_int.ravel(), col_int.ravel(),
-                               scalar_q, scalar_v, quat_q, quat_v, iparams]).astype(np.int64)
-    plan_flt = np.concatenate([origin.ravel(), prim_flt.ravel(), col_mult, lower, upper,
-                               sample_lo, sample_hi, rest, scale, step_limit, fparams])
-    return plan_int, plan_flt, seed_q, seed_frames
+    """The arguments of `iksolve.kernels.single.solve_packed` from the kernel's separate ones."""
+    names = ("joint_int", "origin", "prim_int", "prim_flt", "col_int", "col_mult", "scalar_q",
+             "scalar_v", "quat_q", "quat_v", "lower", "upper", "sample_lo", "sample_hi")
+    fields = dict(zip(names, (*model_arrays, *search[:2]), strict=True))
+    rest, scale, step_limit = search[4:]
+    plan_int, plan_flt = layout.pack_plan({**fields, "rest": rest, "scale": scale,
+                                           "step_limit": step_limit, "fparams": params[0],
+                                           "iparams": params[1]})
+    return plan_int, plan_flt, search[2], search[3]
 
 
 def check_compiled(model: Model, method: str) -> None:

@@ -18,11 +18,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..kernels import steps
+from ..kernels.layout import STATUSES
 
 __all__ = ["METHODS", "STATUSES", "NonlinearResult", "solve_nonlinear"]
 
 METHODS = ("inverse", "pinv", "transpose", "dls", "sdls", "lm", "cg")
-STATUSES = ("converged", "local_minimum", "max_iterations", "time_limit")
 _LM_MIN_DAMPING_SQ = 1e-12
 _LM_MAX_DAMPING_SQ = 1e10
 _SDLS_GAMMA = np.pi / 4

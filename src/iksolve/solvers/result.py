@@ -6,7 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-STATUSES = ("converged", "local_minimum", "max_iterations", "time_limit")
+from ..kernels.layout import STATUSES
+
+__all__ = ["STATUSES", "BufferResult", "PackedAnswer", "Result"]
+
 # `iksolve.kernels.single.solve_packed`'s answer: a long history (or None), status code,
 # iterations, restarts, history rows, singular, success, position error, angle error, time [s]
 PackedAnswer = tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float, float]

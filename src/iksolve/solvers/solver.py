@@ -17,6 +17,7 @@ import numpy as np
 from ..camera import Camera
 from ..errors import InputError
 from ..goals import POSE, POSITION, Goal, encode_goals
+from ..kernels.layout import G_TARGET, G_TOLERANCE
 from ..model import Model
 from .analytic import solve_analytic
 from .batch import BatchResult, run_batch
@@ -251,7 +252,8 @@ def _screen_tolerances(goal_int: np.ndarray, goal_flt: np.ndarray, camera: Camer
     """Give each position or pose goal the world tolerance of `pixels` on the camera's screen."""
     for g, kind in enumerate(goal_int[:, 0]):
         if kind in (POSITION, POSE):
-            goal_flt[g, 20] = camera.world_tolerance(goal_flt[g, 3:6], pixels)
+            goal_flt[g, G_TOLERANCE] = camera.world_tolerance(goal_flt[g, G_TARGET:G_TARGET + 3],
+                                                             pixels)
 
 
 # ----------------------------------------------------------------- the function wrappers
