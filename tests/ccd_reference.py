@@ -8,9 +8,9 @@ import numpy as np
 
 from iksolve.goals import ORIENTATION, POSE, POSITION
 from iksolve.joints import TRANSLATION
-from iksolve.solvers.ccd import (
+from iksolve.solvers.attempts import evaluate
+from iksolve.solvers.units import (
     correlation,
-    evaluate,
     goal_moves,
     joint_units,
     rotate_unit,

@@ -604,7 +604,7 @@ def test_an_attempt_that_stops_closing_in_ends_early():
 
 def test_restart_order_distances_match_the_stored_frames():
     from iksolve.goals import encode_goals
-    from iksolve.kernels.solve import _seed_distances
+    from iksolve.kernels.attempts import seed_distances as _seed_distances
 
     configs, world = ARM.restart_seeds(0)
     flange = ARM.frame_index("flange")

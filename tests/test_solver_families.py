@@ -13,10 +13,11 @@ from iksolve.goals import encode_goals
 from iksolve.kernels import ccd as kernel_ccd
 from iksolve.solvers import STATUSES
 from iksolve.solvers.analytic import _closest_solution, solve_analytic
-from iksolve.solvers.ccd import State, _Sweep, evaluate, iterate, solve_ccd
+from iksolve.solvers.attempts import Driver, State, evaluate, stepwise
+from iksolve.solvers.ccd import _Sweep, solve_ccd
 from iksolve.solvers.fabrik import solve_fabrik
 from iksolve.solvers.jacobian import goal_errors
-from iksolve.solvers.options import Options
+from iksolve.solvers.options import Options, kernel_parameters
 from iksolve.solvers.quasi_newton import solve_lbfgsb
 from iksolve.solvers.solver import _scale
 from small_figures import two_legs
@@ -211,41 +212,60 @@ def test_the_compiled_ccd_sweep_moves_as_the_python_one(model, effectors, pose):
             np.testing.assert_allclose(state.residual, expected.residual, rtol=0, atol=1e-9)
 
 
+def _attempt_under_a_driver(attempt, model, options, state):
+    """One attempt from `state` under a new driver: answer, status, steps, kept q, history."""
+    driver = Driver(*kernel_parameters(model, options, "ccd"))
+    driver.started(state.cost, state.within(options))
+    answer, kept, rows = attempt(state, driver)
+    return answer, driver.outcome()[0], driver.total, kept, np.array(rows)
+
+
 @pytest.mark.parametrize(("model", "effectors", "pose"), CCD_FIGURES)
-def test_a_compiled_ccd_attempt_follows_the_rules_of_iterate(model, effectors, pose):
-    rules = [Options(tolerance=1e-4, angle_tolerance=1e-3, max_iterations=60),
-             Options(max_iterations=2),  # too few
-             Options(max_iterations=60, min_progress=0.5, stall_iterations=2)]  # impatient
+def test_a_compiled_ccd_attempt_follows_the_driver_as_a_python_loop_does(model, effectors,
+                                                                          pose):
+    rules = [Options.from_kwargs(rule, "ccd") for rule in (
+        {"tolerance": 1e-4, "angle_tolerance": 1e-3, "max_iterations": 60, "restarts": 0},
+        {"max_iterations": 2, "restarts": 0},  # too few
+        {"max_iterations": 60, "min_progress": 0.5, "stall_iterations": 2, "restarts": 0})]
     statuses = set()
     for goal_int, goal_flt, _, sweep, q in ccd_problems(model, effectors, pose):
+        start = evaluate(model, q, goal_int, goal_flt)
         for options in rules:
-            expected = iterate(evaluate(model, q, goal_int, goal_flt), options, np.inf,
-                               lambda state, deadline, sweep=sweep: one_sweep(sweep, state))
-            got = sweep.attempt(q, options, np.inf)
-            statuses.add(got.status)
-            assert (got.status, got.iterations) == (expected.status, expected.iterations)
-            np.testing.assert_allclose(got.state.q, expected.state.q, rtol=0, atol=1e-12)
-            np.testing.assert_allclose(np.array(got.history), np.array(expected.history),
-                                       rtol=1e-12, atol=1e-15)
-            assert got.state.cost == pytest.approx(expected.state.cost, rel=1e-12, abs=1e-18)
+            python = stepwise(lambda state, deadline, sweep=sweep: one_sweep(sweep, state),
+                              options)
+            expected = _attempt_under_a_driver(python, model, options, start)
+            got = _attempt_under_a_driver(sweep.attempt, model, options, start)
+            statuses.add(got[1])
+            assert got[:3] == expected[:3]
+            assert (got[3] is None) == (expected[3] is None)
+            if got[3] is not None:
+                np.testing.assert_allclose(got[3].q, expected[3].q, rtol=0, atol=1e-12)
+                assert got[3].cost == pytest.approx(expected[3].cost, rel=1e-12, abs=1e-18)
+            np.testing.assert_allclose(got[4], expected[4], rtol=1e-12, atol=1e-15)
     assert {"max_iterations", "local_minimum"} <= statuses
 
 
 @pytest.mark.parametrize("method", ["ccd", "fabrik", "lbfgsb"])
-def test_restarts_never_start_at_the_configurations_goals_are_drawn_from(method, monkeypatch):
-    import iksolve.solvers.ccd as ccd_module
+def test_restarts_start_as_the_compiled_loop_s_do(method, monkeypatch):
+    import iksolve.kernels.attempts as kernel_attempts
 
     starts = []
-    original = ccd_module.restart_configuration
+    original = kernel_attempts.restart_start
 
     def recording(*args):
-        starts.append(original(*args))
-        return starts[-1]
+        gap = original(*args)
+        starts.append(args[2].copy())  # the start it wrote
+        return gap
 
-    monkeypatch.setattr(ccd_module, "restart_configuration", recording)
+    monkeypatch.setattr(kernel_attempts, "restart_start", recording)
     goals = [ik.Position("flange", (3.0, 0.0, 0.5))]  # out of reach: every restart is used
     run(method, ARM, goals, restarts=4, max_iterations=3, seed=0)
     assert len(starts) == 4
+    # the stored configurations nearest the goal first (an independent numpy ranking)
+    configs, world = ARM.restart_seeds(0)
+    gaps = np.sum((world[:, ARM.frame_index("flange"), :3, 3] - (3.0, 0.0, 0.5)) ** 2, axis=1)
+    for start, index in zip(starts, np.argsort(gaps)[:4], strict=True):
+        np.testing.assert_allclose(start, ARM.clamp(configs[index]), atol=1e-12)
     users = np.random.default_rng(0)  # how a user (or a benchmark) draws goals with seed 0
     drawn = [ARM.random_configuration(users) for _ in range(40)]
     assert not any(np.allclose(start, q) for start in starts for q in drawn)
@@ -258,13 +278,12 @@ def test_ccd_stops_at_its_deadline():
     start = evaluate(ARM, ARM.rest_pose(), goal_int, goal_flt)
     assert np.array_equal(one_sweep(sweep, start, deadline=0.0).q, start.q)  # long past
     assert not np.array_equal(one_sweep(sweep, start).q, start.q)
-    far_int, far_flt = encode_goals(ARM, [ik.Position("flange", (9.0, 0.0, 0.0))])
-    far = _Sweep(ARM, far_int, far_flt, _scale(ARM, None, (), None, []))
-    options = Options(max_iterations=10**6, min_progress=-1.0)  # unreachable, never stalls
+    far = [ik.Position("flange", (9.0, 0.0, 0.0))]  # unreachable, and it never stalls:
     begin = time.perf_counter()
-    attempt = far.attempt(ARM.rest_pose(), options, begin + 0.05)
-    assert attempt.status == "time_limit" and time.perf_counter() - begin < 0.2
-    assert 0 < attempt.iterations < 10**6
+    result = run("ccd", ARM, far, max_iterations=10**6, stall_iterations=10**6, time_limit=0.05,
+                 restarts=0)
+    assert result.status == "time_limit" and time.perf_counter() - begin < 0.2
+    assert 0 < result.iterations < 10**6
 
 
 def test_ccd_pose_goals_on_a_chain_with_a_quaternion_wrist():

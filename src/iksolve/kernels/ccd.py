@@ -17,48 +17,29 @@ import numpy as np
 from numba import njit
 
 from ..joints import QUATERNION, TRANSLATION
+from .attempts import STEP, converged, stepped
 from .clock import monotonic_seconds
 from .goals import _world_point, evaluate_goals
 from .kinematics import forward_kinematics, integrate
 from .layout import (
-    CONVERGED,
+    A_T_START,
+    F_ANGLE_TOL,
+    F_TIME,
+    F_TOL,
     G_FRAME,
     G_KIND,
     G_POINT,
     G_ROTATION,
     G_TARGET,
     G_WEIGHT,
-    LOCAL_MINIMUM,
-    MAX_ITERATIONS,
     ORIENTATION,
     POSE,
     POSITION,
-    TIME_LIMIT,
 )
-from .rotation import rotvec_from_matrix
-from .solve import converged, max_errors
+from .rotation import nearest_angle, rotvec_from_matrix
+from .solve import max_errors
 
-_TWO_PI = 2.0 * np.pi
 _KABSCH_BIAS = 1e-10  # fraction of the pairs' scale added toward the identity (shortest arc)
-
-
-@njit(cache=True)
-def nearest_angle(current: float, wanted: float, lower: float, upper: float) -> float:
-    """The in-limit angle best for a cost ``-cos(angle - wanted)``, moving least from current.
-
-    A representative ``wanted + 2*pi*k`` within the limits if there is one (the nearest to
-    `current`), otherwise the limit closest to `wanted` around the circle.
-    """
-    k0 = round((current - wanted) / _TWO_PI)
-    best, found = 0.0, False
-    for k in (0, -1, 1):
-        candidate = wanted + _TWO_PI * (k0 + k)
-        if lower <= candidate <= upper and (not found or
-                                            abs(candidate - current) < abs(best - current)):
-            best, found = candidate, True
-    if found:
-        return best
-    return lower if np.cos(lower - wanted) >= np.cos(upper - wanted) else upper
 
 
 @njit(cache=True)
@@ -180,51 +161,33 @@ def ccd_sweep(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
 
 @njit(cache=True)
 def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
-                seconds: float, tolerance: float, angle_tolerance: float,
-                max_iterations: int, min_progress: float, stall_iterations: int,
-                history: np.ndarray) -> tuple[int, int, float]:
-    """Sweeps from `state` until tolerance, a stall, max iterations or `seconds` [s].
+                drive_int: np.ndarray, drive_flt: np.ndarray, fparams: np.ndarray,
+                iparams: np.ndarray, history: np.ndarray, best: tuple[np.ndarray, ...]
+                ) -> tuple[int, int, bool]:
+    """Sweeps from `state` until the attempt driver (`iksolve.kernels.attempts`) says stop.
 
-    The rules of `iksolve.solvers.ccd.iterate`: a sweep that lowers the best cost by at most
-    `min_progress` (relative) is a stall, `stall_iterations` in a row end the attempt. The
-    state arrays (as in `ccd_sweep`, with its `problem`) end at the best state; `history`
-    (rows, 3) gets a row for the start and one per sweep, as long as it has room. Returns the
-    status code (`iksolve.kernels.layout.STATUSES`), the sweeps taken and the
-    best state's cost.
+    The driver has seen the attempt's start (``started``); each sweep is a step. `state` and
+    `best` are tuples of arrays as in `ccd_sweep` (with its `problem`): `state` ends at the
+    last sweep, `best` gets every state the driver keeps. `history` (rows, 3) gets a row per
+    sweep as long as it has room. Returns the driver's answer (RESTART or STOP), the rows
+    written and whether a state was kept.
     """
     q, world, col_axis, col_point, residual, errors = state
     goal_flt = problem[12]
-    deadline = monotonic_seconds() + seconds
-    cost = 0.5 * np.sum(residual * residual)
-    best_q, best_world, best_axis = q.copy(), world.copy(), col_axis.copy()
-    best_point, best_residual, best_errors = col_point.copy(), residual.copy(), errors.copy()
-    best_cost = cost
-    best_within = converged(errors, goal_flt, tolerance, angle_tolerance)
-    history[0, 0] = cost
-    history[0, 1], history[0, 2] = max_errors(errors)
-    status, stall, iterations = MAX_ITERATIONS, 0, 0
-    for _ in range(max_iterations):
-        if converged(errors, goal_flt, tolerance, angle_tolerance):
-            break
-        if monotonic_seconds() > deadline:
-            status = TIME_LIMIT
-            break
-        cost = ccd_sweep(state, problem, deadline - monotonic_seconds())
-        iterations += 1
-        if iterations < history.shape[0]:
-            history[iterations, 0] = cost
-            history[iterations, 1], history[iterations, 2] = max_errors(errors)
-        stall = stall + 1 if best_cost - cost <= min_progress * best_cost else 0
-        now_within = converged(errors, goal_flt, tolerance, angle_tolerance)
-        if now_within > best_within or (now_within == best_within and cost < best_cost):
+    tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
+    action, rows, kept = STEP, 0, False
+    while action == STEP:
+        seconds = fparams[F_TIME] - (monotonic_seconds() - drive_flt[A_T_START])
+        cost = ccd_sweep(state, problem, seconds)
+        if rows < history.shape[0]:
+            history[rows, 0] = cost
+            history[rows, 1], history[rows, 2] = max_errors(errors)
+            rows += 1
+        action, keep = stepped(drive_int, drive_flt, fparams, iparams, cost,
+                               converged(errors, goal_flt, tol, angle_tol), True, False, False)
+        if keep:
+            best_q, best_world, best_axis, best_point, best_residual, best_errors = best
             best_q[:], best_world[:], best_axis[:] = q, world, col_axis
             best_point[:], best_residual[:], best_errors[:] = col_point, residual, errors
-            best_cost, best_within = cost, now_within
-        if stall >= stall_iterations:
-            status = LOCAL_MINIMUM
-            break
-    q[:], world[:], col_axis[:] = best_q, best_world, best_axis
-    col_point[:], residual[:], errors[:] = best_point, best_residual, best_errors
-    if best_within:
-        status = CONVERGED
-    return status, iterations, best_cost
+            kept = True
+    return action, rows, kept

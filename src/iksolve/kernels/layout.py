@@ -85,8 +85,9 @@ GOAL_FLOATS = _GOAL[""]
 
 # ----------------------------------------------------------------- solve parameters
 INVERSE, PINV, TRANSPOSE, DLS, SDLS, LM, CG = 0, 1, 2, 3, 4, 5, 6
-METHOD_CODES = {"inverse": INVERSE, "pinv": PINV, "transpose": TRANSPOSE, "dls": DLS,
-                "sdls": SDLS, "lm": LM, "cg": CG}
+JACOBIAN_CODES = {"inverse": INVERSE, "pinv": PINV, "transpose": TRANSPOSE, "dls": DLS,
+                  "sdls": SDLS, "lm": LM, "cg": CG}  # the compiled loop's steps
+METHOD_CODES = {**JACOBIAN_CODES, "ccd": 7, "fabrik": 8, "analytic": 9, "lbfgsb": 10}
 
 # fparams: floats of a compiled solve
 FLOAT_PARAMS = (
@@ -138,6 +139,31 @@ _INFO = _starts(INFO_FIELDS)
 N_STATUS, N_ITERATIONS, N_RESTARTS, N_HISTORY, N_SINGULAR, N_SUCCESS = (
     _INFO[name] for name, _ in INFO_FIELDS)
 INFO_SIZE = _INFO[""]
+
+# the attempt driver's memory (`iksolve.kernels.attempts`)
+ATTEMPT_INTS = (
+    ("attempt", 1),  # the attempt under way: 0 for the first, k for restart k
+    ("steps", 1),  # steps of this attempt
+    ("total", 1),  # steps of all attempts
+    ("stall", 1),  # steps in a row without progress
+    ("since_best", 1),  # steps since this attempt's best cost last fell by PLATEAU_DROP
+    ("status", 1),  # how the last attempt ended
+    ("best_status", 1),  # how the attempt of the best state ended
+    ("best_done", 1),  # 1: the best state is within tolerance
+    ("best_attempt", 1),  # the attempt of the best state (-1: none yet)
+    ("out_of_time", 1),  # 1: the time limit ended the solve
+)
+ATTEMPT_FLOATS = (
+    ("t_start", 1),  # the clock when the solve began [s]
+    ("cost", 1),  # the cost of the current state
+    ("attempt_best", 1),  # this attempt's best cost (for the plateau rule)
+    ("best_cost", 1),  # the best state's cost
+)
+_A_INTS, _A_FLOATS = _starts(ATTEMPT_INTS), _starts(ATTEMPT_FLOATS)
+(A_ATTEMPT, A_STEPS, A_TOTAL, A_STALL, A_SINCE_BEST, A_STATUS, A_BEST_STATUS, A_BEST_DONE,
+ A_BEST_ATTEMPT, A_OUT_OF_TIME) = (_A_INTS[name] for name, _ in ATTEMPT_INTS)
+A_T_START, A_COST, A_ATTEMPT_BEST, A_BEST_COST = (_A_FLOATS[name] for name, _ in ATTEMPT_FLOATS)
+ATTEMPT_INTS_SIZE, ATTEMPT_FLOATS_SIZE = _A_INTS[""], _A_FLOATS[""]
 
 # ----------------------------------------------------------------- the packed plan
 # `iksolve.kernels.single.solve_packed` takes what stays fixed for a model and its options

@@ -180,3 +180,32 @@ def rotvec_from_matrix(r: np.ndarray) -> np.ndarray:
 def matrix_from_rotvec(v: np.ndarray) -> np.ndarray:
     """Rotation matrix (3, 3) of the rotation vector `v` (3,)."""
     return quat_to_matrix(quat_from_rotvec(v))
+
+
+_TWO_PI = 2.0 * np.pi
+
+
+@njit(cache=True)
+def in_limit_angle(current: float, wanted: float, lower: float, upper: float) -> float:
+    """The representative ``wanted + 2*pi*k`` within the limits nearest `current`; NaN if none."""
+    k0 = round((current - wanted) / _TWO_PI)
+    best, found = np.nan, False
+    for k in (0, -1, 1):
+        candidate = wanted + _TWO_PI * (k0 + k)
+        if lower <= candidate <= upper and (not found or
+                                            abs(candidate - current) < abs(best - current)):
+            best, found = candidate, True
+    return best
+
+
+@njit(cache=True)
+def nearest_angle(current: float, wanted: float, lower: float, upper: float) -> float:
+    """The in-limit angle best for a cost ``-cos(angle - wanted)``, moving least from current.
+
+    A representative ``wanted + 2*pi*k`` within the limits if there is one (`in_limit_angle`),
+    otherwise the limit closest to `wanted` around the circle.
+    """
+    inside = in_limit_angle(current, wanted, lower, upper)
+    if not np.isnan(inside):
+        return inside
+    return lower if np.cos(lower - wanted) >= np.cos(upper - wanted) else upper

@@ -3,11 +3,8 @@
 Python (`iksolve.solve`) only packs arrays and reads the answer. The parameter vectors
 ``fparams`` and ``iparams``, the ``info`` it reports and the goal rows are laid out in
 `iksolve.kernels.layout`; ``errors_out`` (ng, 2) gets the position and angle error of each
-goal at the answer (-1 where a goal has no such part).
-
-An attempt also stops at `local_minimum` when its best cost has not fallen by `PLATEAU_DROP`
-within ``plateau_steps`` steps, or within `PLATEAU_STEPS_PUSHING` while a DOF pushes against
-a limit (0: off).
+goal at the answer (-1 where a goal has no such part). The attempts and their rules are
+those of the driver, `iksolve.kernels.attempts`: this loop takes the steps.
 """
 
 from __future__ import annotations
@@ -15,54 +12,56 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .clock import monotonic_seconds
+from .attempts import (
+    LM_MAX_DAMPING_SQ,
+    RESTART,
+    STOP,
+    begin,
+    clamp_to_limits,
+    converged,
+    end_attempt,
+    lm_damping,
+    outcome,
+    restart_start,
+    started,
+    stepped,
+)
 from .goals import evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
 from .layout import (
+    A_ATTEMPT,
+    A_TOTAL,
+    ATTEMPT_FLOATS_SIZE,
+    ATTEMPT_INTS_SIZE,
     CG,
-    CONVERGED,
     DISTANCE,
     F_ANGLE_TOL,
     F_DAMPING,
     F_GAMMA,
     F_PINV_CUT,
-    F_PROGRESS,
     F_REST,
     F_SEED_TURN,
     F_TARGET_CLAMP,
-    F_TIME,
     F_TOL,
-    G_FRAME,
     G_KIND,
-    G_POINT,
-    G_ROTATION,
-    G_TARGET,
-    G_TOLERANCE,
     G_WEIGHT,
     I_CG,
-    I_MAX_ITER,
     I_METHOD,
-    I_PLATEAU,
-    I_RESTARTS,
     I_SEED,
-    I_STALL,
     INVERSE,
     KIND_ROWS,
     LM,
     LOCAL_MINIMUM,
-    MAX_ITERATIONS,
     N_HISTORY,
     N_ITERATIONS,
     N_RESTARTS,
     N_SINGULAR,
     N_STATUS,
     N_SUCCESS,
-    ORIENTATION,
     PINV,
     POSE,
     POSITION,
     SDLS,
-    TIME_LIMIT,
     TRANSPOSE,
 )
 from .steps import (
@@ -77,9 +76,6 @@ from .steps import (
 )
 from .unmanaged import unmanaged, view_of
 
-PLATEAU_DROP = 0.1  # relative fall of an attempt's best cost that counts as getting closer
-PLATEAU_STEPS_PUSHING = 2
-_LM_MAX_DAMPING = 1e10
 _AT_LIMIT = 1e-12
 
 # Copies of the per-iteration kernels that Numba inlines into `solve`'s loop, where the arrays
@@ -88,19 +84,6 @@ _fk = njit(cache=True, inline="always")(forward_kinematics.py_func)
 _evaluate = njit(cache=True, inline="always")(evaluate_goals.py_func)
 _goal_jacobian = njit(cache=True, inline="always")(goal_jacobian.py_func)
 _integrate = njit(cache=True, inline="always")(integrate.py_func)
-
-
-@njit(cache=True, inline="always")
-def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: float) -> bool:
-    """True when every goal's position and angle errors (ng, 2) are within tolerance.
-
-    A goal's own position tolerance (column `G_TOLERANCE`, when >= 0) replaces `tol`.
-    """
-    for g in range(errors.shape[0]):
-        own = goal_flt[g, G_TOLERANCE]
-        if errors[g, 0] > (own if own >= 0.0 else tol) or errors[g, 1] > angle_tol:
-            return False
-    return True
 
 
 @njit(cache=True, inline="always")
@@ -159,21 +142,6 @@ def _row_blocks_into(goal_int: np.ndarray, rows: np.ndarray, out: np.ndarray) ->
 
 
 @njit(cache=True, inline="always")
-def _clamp_to_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                     quat_q: np.ndarray) -> None:
-    for i in range(q.shape[0]):
-        if q[i] < lower[i]:
-            q[i] = lower[i]
-        elif q[i] > upper[i]:
-            q[i] = upper[i]
-    for i in range(quat_q.shape[0]):  # (an index loop: iterating an array costs references)
-        qi = quat_q[i]
-        norm = np.sqrt(q[qi] ** 2 + q[qi + 1] ** 2 + q[qi + 2] ** 2 + q[qi + 3] ** 2)
-        for k in range(4):
-            q[qi + k] /= norm
-
-
-@njit(cache=True, inline="always")
 def _clamp_residual(e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
                     rows: np.ndarray, clamp: float) -> None:
     """Shorten each goal's position part of e (m,) to at most `clamp` (Buss), in place."""
@@ -220,19 +188,6 @@ def _screw_targets(target: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarra
         target[r0 + 2] = dz - 0.5 * cz + c * (x * cy - y * cx)
 
 
-@njit(cache=True)
-def _keep_frozen(q: np.ndarray, q0: np.ndarray, scale: np.ndarray, scalar_q: np.ndarray,
-                 scalar_v: np.ndarray, quat_q: np.ndarray, quat_v: np.ndarray) -> None:
-    """Put frozen coordinates (scale 0) of a random restart back to their q0 values."""
-    for i in range(scalar_q.shape[0]):
-        if scale[scalar_v[i]] == 0.0:
-            q[scalar_q[i]] = q0[scalar_q[i]]
-    for i in range(quat_q.shape[0]):
-        vi = quat_v[i]
-        if scale[vi] == 0.0 and scale[vi + 1] == 0.0 and scale[vi + 2] == 0.0:
-            q[quat_q[i]:quat_q[i] + 4] = q0[quat_q[i]:quat_q[i] + 4]
-
-
 @njit(cache=True, inline="always")
 def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
           fparams: np.ndarray, iparams: np.ndarray, blocks: np.ndarray, gram: np.ndarray,
@@ -260,42 +215,6 @@ def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
 
 
 @njit(cache=True)
-def _seed_distances(seed_frames: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
-                    turn_weight: float) -> np.ndarray:
-    """(K,) how far each stored configuration's frames (nj, 12, K) are from the goals.
-
-    Per position or pose goal, the squared distance of its point to the target; per
-    orientation or pose goal, `turn_weight` times half the squared Frobenius distance of
-    the rotations (about the squared angle); each times the goal's squared weight. Aim and
-    distance goals add nothing. Each inner loop runs over the K configurations, whose
-    entries lie side by side (`Model._restart_table`).
-    """
-    count = seed_frames.shape[2]
-    out = np.zeros(count)
-    for g in range(goal_int.shape[0]):
-        kind, frame = goal_int[g, G_KIND], goal_int[g, G_FRAME]
-        w2 = goal_flt[g, G_WEIGHT] ** 2
-        f = seed_frames[frame]
-        if kind == POSITION or kind == POSE:
-            l0, l1, l2 = goal_flt[g, G_POINT], goal_flt[g, G_POINT + 1], goal_flt[g, G_POINT + 2]
-            for r in range(3):  # row r of the transform: entries 4r .. 4r + 3
-                target = goal_flt[g, G_TARGET + r]
-                for k in range(count):
-                    d = target - (f[4 * r, k] * l0 + f[4 * r + 1, k] * l1
-                                  + f[4 * r + 2, k] * l2 + f[4 * r + 3, k])
-                    out[k] += w2 * (d * d)
-        if kind == ORIENTATION or kind == POSE:
-            half = 0.5 * turn_weight * w2
-            for r in range(3):
-                for c in range(3):
-                    target = goal_flt[g, G_ROTATION + 3 * r + c]
-                    for k in range(count):
-                        d = target - f[4 * r + c, k]
-                        out[k] += half * (d * d)
-    return out
-
-
-@njit(cache=True)
 def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  # type: ignore[type-arg]
     """An unmanaged view of pool[at:] with `shape`, and the offset just after it."""
     size = 1
@@ -316,7 +235,7 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
     state = _state_size(nj, nc, m, ng)
     k = min(m, nv)
     return (2 * state + m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
-            + 2 * m + 2 * nv)
+            + 2 * m + 2 * nv + ATTEMPT_FLOATS_SIZE)
 
 
 @njit(cache=True, inline="always")
@@ -328,7 +247,8 @@ def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int, extra: int
     integer buffer `extra_ints` more, at its end.
     """
     ng = goal_int.shape[0]
-    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + extra_ints, dtype=np.int64)
+    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + ATTEMPT_INTS_SIZE + extra_ints,
+                    dtype=np.int64)
     _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
     size = _pool_size(nq, nv, nj, nc, ints[ng], ng)
     return ints, np.empty(size + extra), size
@@ -440,14 +360,12 @@ def _solve_in(
     fparams, iparams = unmanaged(fparams), unmanaged(iparams)
     q_out, history = unmanaged(q_out), unmanaged(history)
     info, errors_out = unmanaged(info), unmanaged(errors_out)
-    t_start = monotonic_seconds()
-    timed = fparams[F_TIME] < np.inf  # (no clock reads per step without a time limit)
     clamping = np.isfinite(fparams[F_TARGET_CLAMP])
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
     ng = goal_int.shape[0]
     method = iparams[I_METHOD]
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
-    # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks
+    # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks, the driver's
     nb = _block_count(goal_int)
     rows = ints[:ng + 1]
     m = rows[-1]
@@ -458,6 +376,7 @@ def _solve_in(
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
     locked = ints[ng + nb + 2 + nv:ng + nb + 2 + 2 * nv]  # 1: at a limit it is pushed against
+    drive_int = ints[ng + nb + 2 + 2 * nv:ng + nb + 2 + 2 * nv + ATTEMPT_INTS_SIZE]
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
     state = _state_size(nj, nc, m, ng)
     no_custom = view_of(pool, 0, (0, 4, 4))
@@ -487,66 +406,35 @@ def _solve_in(
     gram, at = _take(pool, at, (k, k))
     small, at = _take(pool, at, (k,))
     work, at = _take(pool, at, (2 * m + 2 * nv,))
+    drive_flt, at = _take(pool, at, (ATTEMPT_FLOATS_SIZE,))  # the attempt driver's memory
 
     seed_gap = pool[:0]  # distances to the stored configurations, from the first restart
-    best_cost = np.inf
-    best_status = MAX_ITERATIONS
-    best_done = False
-    total = 0
     hist_len = 0
     singular = False
-    out_of_time = False
-    attempts = 0
-    for attempt in range(iparams[I_RESTARTS] + 1):
-        attempts = attempt
-        if attempt == 0:
-            q[:] = q0
-        else:
-            if attempt == 1 and seed_q.shape[0] > 0:
-                seed_gap = _seed_distances(seed_frames, goal_int, goal_flt,
-                                           fparams[F_SEED_TURN])
-            if attempt <= seed_q.shape[0]:
-                nearest = np.argmin(seed_gap)
-                seed_gap[nearest] = np.inf
-                q[:] = seed_q[nearest]
+    begin(drive_int, drive_flt)
+    action = RESTART
+    damping_sq, cost = 0.0, 0.0
+    while action != STOP:
+        if action == RESTART:  # a new attempt: the start, or the next restart's
+            attempt = drive_int[A_ATTEMPT]
+            if attempt == 0:
+                q[:] = q0
+                clamp_to_limits(q, lower, upper, quat_q)
             else:
-                if attempt == seed_q.shape[0] + 1:
-                    # seeded only before the first random draw: seeding costs microseconds
-                    np.random.seed(iparams[I_SEED])
-                for i in range(nq):
-                    q[i] = np.random.uniform(sample_lo[i], sample_hi[i])
-                for i in range(quat_q.shape[0]):
-                    qi = quat_q[i]
-                    for c in range(4):
-                        q[qi + c] = np.random.normal()
-            _keep_frozen(q, q0, scale, scalar_q, scalar_v, quat_q, quat_v)
-        _clamp_to_limits(q, lower, upper, quat_q)
-        _fk(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom,
-                           world, col_axis, col_point)
-        _evaluate(world, goal_int, goal_flt, rows, e, errors)
-        cost = 0.5 * dot(e, e)
-        if attempt == 0:  # the start is the answer until a better one is found
-            q_out[:] = q
-            errors_out[:] = errors
-        damping_sq = fparams[F_DAMPING] ** 2
-        status = MAX_ITERATIONS
-        stall = 0
-        attempt_best = cost  # for the plateau rule
-        since_best = 0
-        if hist_len < history.shape[0]:
-            history[hist_len, 0] = cost
-            history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
-            hist_len += 1
-        for _ in range(iparams[I_MAX_ITER]):
-            if converged(errors, goal_flt, tol, angle_tol):
-                status = CONVERGED
-                break
-            if timed and monotonic_seconds() - t_start > fparams[F_TIME]:
-                status = TIME_LIMIT
-                out_of_time = True
-                break
+                seed_gap = restart_start(attempt, seed_gap, q, q0, scale, scalar_q, scalar_v,
+                                         quat_q, quat_v, lower, upper, sample_lo, sample_hi,
+                                         seed_q, seed_frames, goal_int, goal_flt,
+                                         fparams[F_SEED_TURN], iparams[I_SEED])
+            _fk(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom, world,
+                col_axis, col_point)
+            _evaluate(world, goal_int, goal_flt, rows, e, errors)
+            cost = 0.5 * dot(e, e)
+            damping_sq = fparams[F_DAMPING] ** 2
+            action, keep = started(drive_int, drive_flt, fparams, iparams, cost,
+                                   converged(errors, goal_flt, tol, angle_tol))
+        else:
             _goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
-                          goal_flt, rows, jac_s, scratch, scratch2)
+                           goal_flt, rows, jac_s, scratch, scratch2)
             for r in range(m):  # scaled columns
                 for v in range(nv):
                     jac_s[r, v] *= scale[v]
@@ -590,9 +478,14 @@ def _solve_in(
                         newly = True
                 if not newly:
                     break
+            pushing = False
+            for v in range(nv):
+                if locked[v]:
+                    pushing = True
+                    break
             if not _all_finite(dq):  # a numerically failed step is never taken
-                status = LOCAL_MINIMUM
-                break
+                action = end_attempt(drive_int, drive_flt, fparams, iparams, LOCAL_MINIMUM)
+                continue
             beta = 1.0
             for v in range(nv):
                 if abs(dq[v]) * beta > step_limit[v]:
@@ -600,66 +493,37 @@ def _solve_in(
             for v in range(nv):
                 dq[v] *= beta
             _integrate(q, dq, scalar_q, scalar_v, quat_q, quat_v, q_new)
-            _clamp_to_limits(q_new, lower, upper, quat_q)
-            _fk(q_new, joint_int, origin, prim_int, prim_flt, no_custom,
-                               no_custom, t_world, t_axis, t_point)
+            clamp_to_limits(q_new, lower, upper, quat_q)
+            _fk(q_new, joint_int, origin, prim_int, prim_flt, no_custom, no_custom, t_world,
+                t_axis, t_point)
             _evaluate(t_world, goal_int, goal_flt, rows, t_e, t_errors)
             t_cost = 0.5 * dot(t_e, t_e)
-            total += 1
             accept = bool(np.isfinite(t_cost))
+            stuck = False
             if method == LM and accept:
-                if t_cost < cost:
-                    damping_sq = max(damping_sq / 3.0, 1e-12)
-                else:
-                    damping_sq = max(damping_sq * 4.0, 1e-12)
-                    accept = False
+                accept, damping_sq = lm_damping(damping_sq, cost, t_cost)
+                stuck = damping_sq > LM_MAX_DAMPING_SQ
             if accept:
-                progress = cost - t_cost
                 # the trial becomes the current state (copied: buffers keep their places)
                 for i in range(nq):
                     q[i] = q_new[i]
                 for i in range(state):  # world .. errors lie in pool[:state], the trial next
                     pool[i] = pool[state + i]
-                stall = stall + 1 if progress <= fparams[F_PROGRESS] * cost else 0
                 cost = t_cost
-            elif method != LM:  # lm's refused steps raise its damping; the cap below ends it
-                stall += 1
-            if hist_len < history.shape[0]:
-                history[hist_len, 0] = cost
-                history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
-                hist_len += 1
-            if cost < (1.0 - PLATEAU_DROP) * attempt_best:
-                attempt_best = cost
-                since_best = 0
-            else:
-                since_best += 1
-            plateau = iparams[I_PLATEAU]
-            if plateau > PLATEAU_STEPS_PUSHING:
-                for v in range(nv):  # a DOF pushed against its limit in this step
-                    if locked[v]:
-                        plateau = PLATEAU_STEPS_PUSHING
-                        break
-            if (stall >= iparams[I_STALL] or damping_sq > _LM_MAX_DAMPING
-                    or 0 < plateau <= since_best):
-                status = LOCAL_MINIMUM
-                break
-        done = converged(errors, goal_flt, tol, angle_tol)
-        if done:
-            status = CONVERGED
-        if (done and not best_done) or (done == best_done and cost < best_cost):
-            best_cost = cost
-            best_status = status
-            best_done = done
+            action, keep = stepped(drive_int, drive_flt, fparams, iparams, cost,
+                                   converged(errors, goal_flt, tol, angle_tol), accept, pushing,
+                                   stuck)
+        if hist_len < history.shape[0]:
+            history[hist_len, 0] = cost
+            history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
+            hist_len += 1
+        if keep:  # the best state so far
             q_out[:] = q
             errors_out[:] = errors
-        if done or out_of_time:
-            break
-        if monotonic_seconds() - t_start > fparams[F_TIME]:
-            out_of_time = True
-            break
-    info[N_STATUS] = TIME_LIMIT if (out_of_time and not best_done) else best_status
-    info[N_ITERATIONS] = total
-    info[N_RESTARTS] = attempts
+    status, success = outcome(drive_int)
+    info[N_STATUS] = status
+    info[N_ITERATIONS] = drive_int[A_TOTAL]
+    info[N_RESTARTS] = drive_int[A_ATTEMPT]
     info[N_HISTORY] = hist_len
     info[N_SINGULAR] = 1 if singular else 0
-    info[N_SUCCESS] = 1 if best_done else 0
+    info[N_SUCCESS] = 1 if success else 0

@@ -29,20 +29,12 @@ from ..geometry import align_axis_angle
 from ..goals import POSITION
 from ..joints import QUATERNION
 from ..kernels.layout import G_TARGET, G_TOLERANCE
-from ..kernels.rotation import axis_angle_matrix
+from ..kernels.rotation import axis_angle_matrix, in_limit_angle
 from ..model import Model
-from .ccd import (
-    State,
-    better,
-    evaluate,
-    finish,
-    in_limit_angle,
-    joint_units,
-    turn_quaternion,
-    world_points,
-)
+from .attempts import State, better, evaluate, finish
 from .options import Options
 from .result import Result
+from .units import joint_units, turn_quaternion, world_points
 
 _TWO_PI = 2.0 * np.pi
 # Turns of the limb about the hip-target line tried, nearest the wanted plane first, when
@@ -235,7 +227,7 @@ def _knee_angle(model: Model, state: State, coord: int, terms: tuple[float, floa
     opening = np.arccos(np.clip((distance ** 2 - c0) / c1, -1.0, 1.0))
     exact = [in_limit_angle(current, current + psi + sign * opening, lower, upper)
              for sign in (1.0, -1.0)]
-    inside = [a for a in exact if a is not None]
+    inside = [a for a in exact if not np.isnan(a)]
     if inside:
         return min(inside, key=lambda a: abs(a - current))
     ends = [x for x in (lower, upper) if np.isfinite(x)]

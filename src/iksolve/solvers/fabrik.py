@@ -34,26 +34,21 @@ import numpy as np
 
 from ..goals import POSITION
 from ..joints import TRANSLATION
+from ..kernels.ccd import best_rotation
 from ..kernels.layout import G_TARGET, G_WEIGHT
 from ..model import Model
 from .analytic import has_full_rotation, turn_joint
-from .ccd import (
-    Attempt,
-    State,
-    best_rotation,
+from .attempts import State, evaluate, require, run_attempts, stepwise
+from .options import Options
+from .result import Result
+from .units import (
     correlation,
-    evaluate,
     goal_moves,
-    iterate,
     joint_units,
-    require,
     rotate_unit,
-    run_attempts,
     translate_unit,
     world_points,
 )
-from .options import Options
-from .result import Result
 
 _SHORT = 1e-12  # bones shorter than this (or points closer) have no direction
 # Weight of the points below a joint's direct children in its best fit (children weigh 1):
@@ -206,12 +201,7 @@ def solve_fabrik(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     Raises:
         InputError: goals other than Position, or a model with custom joints.
     """
-    start = time.perf_counter()
     require(model, goal_int, (POSITION,), "fabrik", "Position")
     points = _Points(model, goal_int, goal_flt, scale)
-
-    def attempt(q_start: np.ndarray, deadline: float) -> Attempt:
-        return iterate(evaluate(model, q_start, goal_int, goal_flt), options, deadline, points)
-
-    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "fabrik", attempt,
-                        start)
+    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "fabrik",
+                        stepwise(points, options))

@@ -11,41 +11,19 @@ from ..errors import InputError
 from ..goals import row_count
 from ..kernels import goals as kgoals
 from ..kernels import layout, single
-from ..kernels.solve import converged
+from ..kernels.attempts import converged
 from ..model import Model
 from .memo import restart_table
-from .options import Options
+from .options import Options, kernel_parameters
 from .result import BufferResult, Result
 
-METHODS = layout.METHOD_CODES
+METHODS = layout.JACOBIAN_CODES
 
 
 def _step_limits(model: Model, options: Options) -> np.ndarray:
     """(nv,) the per-iteration clamp: max_step for rotations, scaled for translations."""
     return np.where(model.rotational, options.max_step,
                     options.max_step * model.characteristic_length)
-
-
-def _parameters(model: Model, options: Options, method: str) -> tuple[np.ndarray, np.ndarray]:
-    """The kernel's ``(fparams, iparams)`` (`iksolve.kernels.layout`) for `method`."""
-    length = model.characteristic_length
-    fparams = layout.pack(layout.FLOAT_PARAMS, {
-        "tolerance": options.tolerance, "angle_tolerance": options.angle_tolerance,
-        "step_rotation": options.max_step, "step_translation": options.max_step * length,
-        "rest_weight": options.rest_weight,
-        "damping": 0.01 * length if options.damping is None else options.damping,
-        "time_limit": np.inf if options.time_limit is None else options.time_limit,
-        "min_progress": options.min_progress, "pinv_cut": options.pinv_cut,
-        "sdls_gamma": options.sdls_gamma,
-        "target_clamp": np.inf if options.target_clamp is None else options.target_clamp,
-        "seed_turn": (length / 3.0) ** 2})
-    iparams = layout.pack(layout.INT_PARAMS, {
-        "method": METHODS[method], "max_iterations": options.max_iterations,
-        "restarts": options.restarts, "seed": options.seed,
-        "stall_iterations": options.stall_iterations,
-        "cg_iterations": options.cg_iterations or model.dof_count,
-        "plateau_steps": options.plateau_steps}).astype(np.int64)
-    return fparams, iparams
 
 
 def goal_errors(model: Model, q: np.ndarray, goal_int: np.ndarray,
@@ -132,7 +110,7 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
                     model._quat_q, model._quat_v, model.lower, model.upper)
     search = (*model._sample_range, *restart_table(model, options.seed), model._rest, scale,
               _step_limits(model, options))
-    params = _parameters(model, options, method)
+    params = kernel_parameters(model, options, method)
     free = int(np.count_nonzero(scale))
     direct = options.fallback is None and options.camera is None
     return Plan(method, options, free, direct, direct and free > 0 and method != "inverse",

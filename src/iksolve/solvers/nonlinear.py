@@ -10,21 +10,22 @@ decreases, so its cost never increases; every other method takes each step it co
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
-from ..kernels import steps
+from ..kernels import layout, steps
+from ..kernels.attempts import LM_MAX_DAMPING_SQ, STEP, lm_damping
 from ..kernels.layout import STATUSES
+from .attempts import Driver
 
 __all__ = ["METHODS", "STATUSES", "NonlinearResult", "solve_nonlinear"]
 
 METHODS = ("inverse", "pinv", "transpose", "dls", "sdls", "lm", "cg")
-_LM_MIN_DAMPING_SQ = 1e-12
-_LM_MAX_DAMPING_SQ = 1e10
+_UNUSED_FLOATS = {name: 0.0 for name, _ in layout.FLOAT_PARAMS}
+_UNUSED_INTS = {name: 0 for name, _ in layout.INT_PARAMS}
 _SDLS_GAMMA = np.pi / 4
 
 _UserFunction = Callable[[np.ndarray], object]
@@ -35,7 +36,7 @@ class NonlinearResult:
     """The answer of one `solve_nonlinear` call.
 
     Attributes:
-        x: (n,) the final point, always within the bounds and finite.
+        x: (n,) the best point reached (the lowest cost), within the bounds and finite.
         success: True exactly when ``|f(x) - target|_inf <= tolerance`` at `x`.
         status: "converged", "local_minimum", "max_iterations" or "time_limit".
         iterations: trial points evaluated (for "lm", rejected trials included).
@@ -243,52 +244,52 @@ def _step(settings: _Settings, problem: _Problem, x: np.ndarray, e: np.ndarray,
 
 
 # ------------------------------------------------------------------------------- the loop
-def _lm_update(cost: float, trial_cost: float, damping_sq: float) -> tuple[bool, float]:
-    """LM acceptance: (accept, new damping^2); damping^2 / 3 on a decrease, * 4 otherwise."""
-    accept = trial_cost < cost
-    damping_sq = damping_sq / 3.0 if accept else damping_sq * 4.0
-    return accept, max(damping_sq, _LM_MIN_DAMPING_SQ)
+def _parameters(settings: _Settings) -> tuple[np.ndarray, np.ndarray]:
+    """The attempt driver's parameters for one attempt of `settings` (the rest unused)."""
+    limit = np.inf if settings.time_limit is None else settings.time_limit
+    fparams = layout.pack(layout.FLOAT_PARAMS, {"time_limit": limit,
+                                                "min_progress": settings.min_progress},
+                          _UNUSED_FLOATS)
+    iparams = layout.pack(layout.INT_PARAMS, {
+        "method": layout.METHOD_CODES[settings.method],
+        "max_iterations": settings.max_iterations, "restarts": 0,
+        "stall_iterations": settings.stall_iterations, "plateau_steps": 0}, _UNUSED_INTS)
+    return fparams, iparams.astype(np.int64)
 
 
-def _iterate(settings: _Settings, problem: _Problem, x: np.ndarray, e: np.ndarray,
-             start: float) -> NonlinearResult:
-    """Step from x (with residual e) until a stopping rule fires; the result at the end."""
+def _iterate(settings: _Settings, problem: _Problem, x: np.ndarray,
+             e: np.ndarray) -> NonlinearResult:
+    """Step from x (with residual e) until the attempt driver stops; its best point."""
+    driver = Driver(*_parameters(settings))
     cost = 0.5 * float(e @ e)
     damping_sq = settings.damping ** 2
     history = [cost]
-    status, stall = "max_iterations", 0
-    for _ in range(settings.max_iterations):
-        if np.max(np.abs(e)) <= settings.tolerance:
-            status = "converged"
-            break
-        limit = settings.time_limit
-        if limit is not None and time.perf_counter() - start > limit:
-            status = "time_limit"
-            break
+    best = x, e
+    answer, _ = driver.started(cost, bool(np.max(np.abs(e)) <= settings.tolerance))
+    while answer == STEP:
         dx = _step(settings, problem, x, e, damping_sq)
-        if not np.any(dx) or not np.all(np.isfinite(dx)):
-            status = "local_minimum"  # a zero step (or an unusable one) changes nothing
+        if not np.any(dx) or not np.all(np.isfinite(dx)):  # a zero or unusable step
+            answer = driver.gave_up()
             break
         trial = np.clip(x + dx, problem.lower, problem.upper)
         trial_e = problem.residual(trial)
         trial_cost = 0.5 * float(trial_e @ trial_e)
-        accept = True
+        accept, stuck = True, False
         if settings.method == "lm":
-            accept, damping_sq = _lm_update(cost, trial_cost, damping_sq)
+            accept, damping_sq = lm_damping(damping_sq, cost, trial_cost)
+            stuck = damping_sq > LM_MAX_DAMPING_SQ
         if accept:
-            stall = stall + 1 if cost - trial_cost <= settings.min_progress * cost else 0
             x, e, cost = trial, trial_e, trial_cost
-        elif trial_cost - cost <= settings.min_progress * cost:
-            stall += 1  # a rejected lm trial that leaves the cost as it was: no way down
         history.append(cost)
-        if stall >= settings.stall_iterations or damping_sq > _LM_MAX_DAMPING_SQ:
-            status = "local_minimum"
-            break
-    residual = float(np.max(np.abs(e)))
-    success = residual <= settings.tolerance
-    return NonlinearResult(x=x, success=success, status="converged" if success else status,
-                           iterations=len(history) - 1, residual=residual,
-                           history=np.array(history), method=settings.method)
+        answer, keep = driver.stepped(cost, bool(np.max(np.abs(e)) <= settings.tolerance),
+                                      accept, False, stuck)
+        if keep:
+            best = x, e
+    x, e = best
+    status, success = driver.outcome()
+    return NonlinearResult(x=x, success=success, status=status, iterations=len(history) - 1,
+                           residual=float(np.max(np.abs(e))), history=np.array(history),
+                           method=settings.method)
 
 
 def solve_nonlinear(
@@ -338,10 +339,9 @@ def solve_nonlinear(
         min_progress: a relative cost decrease ``(c - c_new) / c`` at or below this counts
             as no progress.
         stall_iterations: steps without progress in a row before stopping at
-            "local_minimum". A rejected "lm" trial counts only when its cost is within
-            min_progress of the current one (one that overshoots just raises the damping
-            and leaves the count as it is); "lm" also stops there once damping^2 exceeds
-            1e10.
+            "local_minimum" (the rules of the attempt driver, `iksolve.kernels.attempts`).
+            A rejected "lm" trial does not count: it raises the damping, and "lm" stops
+            there once damping^2 exceeds 1e10.
         pinv_cut: relative singular-value cut of "pinv", in [0, 1).
         cg_iterations: CG iterations per step of "cg"; None: n.
 
@@ -356,7 +356,6 @@ def solve_nonlinear(
             the wrong shape or NaN / inf (at x0 or at any later point). The message names
             the argument.
     """
-    start = time.perf_counter()
     settings = _settings(method, tolerance, max_iterations, max_step, damping, time_limit,
                          min_progress, stall_iterations, pinv_cut, cg_iterations)
     x = _vector("x0", x0, None)
@@ -366,4 +365,4 @@ def solve_nonlinear(
     if settings.method == "inverse" and e.shape[0] != x.shape[0]:
         raise InputError(f"method 'inverse' needs a square system: f has {e.shape[0]} rows "
                          f"vs {x.shape[0]} unknowns; use 'pinv', 'dls' or 'lm'")
-    return _iterate(settings, problem, x, e, start)
+    return _iterate(settings, problem, x, e)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..camera import Camera
 from ..errors import InputError
+from ..kernels import layout
 from ..model import Model
 
 
@@ -161,6 +162,28 @@ def _positive(name: str, value: object, allow_zero: bool = False) -> None:
 def _integer(name: str, value: object, minimum: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
+def kernel_parameters(model: Model, options: Options, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's ``(fparams, iparams)`` (`iksolve.kernels.layout`) for `method`."""
+    length = model.characteristic_length
+    fparams = layout.pack(layout.FLOAT_PARAMS, {
+        "tolerance": options.tolerance, "angle_tolerance": options.angle_tolerance,
+        "step_rotation": options.max_step, "step_translation": options.max_step * length,
+        "rest_weight": options.rest_weight,
+        "damping": 0.01 * length if options.damping is None else options.damping,
+        "time_limit": np.inf if options.time_limit is None else options.time_limit,
+        "min_progress": options.min_progress, "pinv_cut": options.pinv_cut,
+        "sdls_gamma": options.sdls_gamma,
+        "target_clamp": np.inf if options.target_clamp is None else options.target_clamp,
+        "seed_turn": (length / 3.0) ** 2})
+    iparams = layout.pack(layout.INT_PARAMS, {
+        "method": layout.METHOD_CODES[method], "max_iterations": options.max_iterations,
+        "restarts": options.restarts, "seed": options.seed,
+        "stall_iterations": options.stall_iterations,
+        "cg_iterations": options.cg_iterations or model.dof_count,
+        "plateau_steps": options.plateau_steps}).astype(np.int64)
+    return fparams, iparams
 
 
 def stiffness_of(model: Model, choice: str | np.ndarray) -> np.ndarray:

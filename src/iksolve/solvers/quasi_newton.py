@@ -13,14 +13,13 @@ the right Jacobian of the exponential map for quaternion offsets, so it is exact
 
 from __future__ import annotations
 
-import time
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..kernels.goals import goal_jacobian, goal_rows
 from ..model import Model
-from .ccd import Attempt, State, better, evaluate, run_attempts
+from .attempts import STEP, Driver, State, evaluate, run_attempts
 from .options import Options
 from .result import Result
 
@@ -97,53 +96,41 @@ class _Problem:
 
 
 class _Monitor:
-    """The L-BFGS-B callback: history, best state, and the stopping rules of the package."""
+    """The L-BFGS-B callback: reports each iteration to the attempt driver, stops when told."""
 
-    def __init__(self, problem: _Problem, start: State, options: Options, deadline: float):
-        self.problem, self.options, self.deadline = problem, options, deadline
-        self.best = start
-        self.history = [start.history_row()]
-        self.iterations, self.stall = 0, 0
-        self.status: str | None = None
+    def __init__(self, problem: _Problem, driver: Driver, options: Options):
+        self.problem, self.driver, self.options = problem, driver, options
+        self.answer, self.kept = STEP, None
+        self.history: list[np.ndarray] = []
 
     def __call__(self, intermediate_result: OptimizeResult) -> None:
-        """Record one iteration; raise StopIteration to stop (status set)."""
+        """Record one iteration; raise StopIteration when the driver ends the attempt."""
         state = self.problem.state(intermediate_result.x)
-        self.iterations += 1
         self.history.append(state.history_row())
-        stalled = self.best.cost - state.cost <= self.options.min_progress * self.best.cost
-        self.stall = self.stall + 1 if stalled else 0
-        if better(state, self.best, self.options):
-            self.best = state
-        if state.within(self.options):
-            self.status = "converged"
-        elif time.perf_counter() > self.deadline:
-            self.status = "time_limit"
-        elif self.stall >= self.options.stall_iterations:
-            self.status = "local_minimum"
-        if self.status is not None:
+        self.answer, keep = self.driver.stepped(state.cost, state.within(self.options))
+        if keep:
+            self.kept = state
+        if self.answer != STEP:
             raise StopIteration
 
 
-def _attempt(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, start: np.ndarray,
-             options: Options, scale: np.ndarray, deadline: float) -> Attempt:
-    """One L-BFGS-B run from `start` (nq,)."""
+def _attempt(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, options: Options,
+             scale: np.ndarray, state: State, driver: Driver
+             ) -> tuple[int, State | None, list[np.ndarray]]:
+    """One L-BFGS-B run from `state` (an `AttemptFunction`)."""
     from scipy.optimize import Bounds, minimize
 
-    problem = _Problem(model, goal_int, goal_flt, start, scale)
-    first = problem.state(np.zeros(problem.free.size))
-    monitor = _Monitor(problem, first, options, deadline)
-    if first.within(options) or not problem.free.size:
-        status = "converged" if first.within(options) else "local_minimum"
-        return Attempt(first, status, 0, monitor.history)
+    problem = _Problem(model, goal_int, goal_flt, state.q, scale)
+    monitor = _Monitor(problem, driver, options)
+    if not problem.free.size:
+        return driver.gave_up(), None, []
     lo, hi = problem.bounds()
-    result = minimize(problem.cost_and_gradient, np.zeros(problem.free.size), jac=True,
-                      method="L-BFGS-B", bounds=Bounds(lo, hi), callback=monitor,
-                      options={"maxiter": options.max_iterations, "ftol": 0.0, "gtol": 1e-14})
-    final = problem.state(result.x)
-    best = final if better(final, monitor.best, options) else monitor.best
-    status = monitor.status or ("max_iterations" if result.status == 1 else "local_minimum")
-    return Attempt(best, status, monitor.iterations, monitor.history)
+    minimize(problem.cost_and_gradient, np.zeros(problem.free.size), jac=True,
+             method="L-BFGS-B", bounds=Bounds(lo, hi), callback=monitor,
+             options={"maxiter": options.max_iterations, "ftol": 0.0, "gtol": 1e-14})
+    if monitor.answer == STEP:  # L-BFGS-B ended the search itself (no way down it sees)
+        monitor.answer = driver.gave_up()
+    return monitor.answer, monitor.kept, monitor.history
 
 
 def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
@@ -167,7 +154,7 @@ def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         The best `Result` over the attempts, ``method="lbfgsb"``.
     """
 
-    def attempt(q_start: np.ndarray, deadline: float) -> Attempt:
-        return _attempt(model, goal_int, goal_flt, q_start, options, scale, deadline)
+    def attempt(state: State, driver: Driver) -> tuple[int, State | None, list[np.ndarray]]:
+        return _attempt(model, goal_int, goal_flt, options, scale, state, driver)
 
     return run_attempts(model, goal_int, goal_flt, q0, options, scale, "lbfgsb", attempt)
