@@ -12,6 +12,7 @@ import functools
 import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,6 +32,38 @@ def restart_stream(seed: int) -> np.random.Generator:
     own configuration by chance.
     """
     return np.random.default_rng([seed, _SEED_STREAM])
+
+
+class ModelArrays(NamedTuple):
+    """A model flattened for the compiled kernels (`iksolve.kernels.kinematics`).
+
+    What a solver reads of a model's tree: read it, never write into it.
+
+    Attributes:
+        joint_int: (nj, 5) per frame: parent, first and end primitive, first and end column.
+        origin: (nj, 4, 4) each frame's fixed transform from its parent.
+        prim_int: (nprim, 5) per motion primitive: kind, coordinate, column, and the custom
+            joint's index and first coordinate.
+        prim_flt: (nprim, 5) per primitive: its axis (3), multiplier and offset (mimics).
+        col_int: (nc, 2) per Jacobian column: kind and DOF.
+        col_mult: (nc,) each column's multiplier (a mimic follower's gear ratio).
+        scalar_q, scalar_v: (nscalar,) coordinate and DOF of each scalar joint value.
+        quat_q, quat_v: (nquat,) first coordinate (w) and first DOF of each quaternion joint.
+        lower, upper: (nq,) coordinate limits.
+    """
+
+    joint_int: np.ndarray
+    origin: np.ndarray
+    prim_int: np.ndarray
+    prim_flt: np.ndarray
+    col_int: np.ndarray
+    col_mult: np.ndarray
+    scalar_q: np.ndarray
+    scalar_v: np.ndarray
+    quat_q: np.ndarray
+    quat_v: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -184,6 +217,7 @@ class Model:
         dof_count: nv, the length of a tangent step dq and of Jacobian rows.
         lower, upper: (nq,) coordinate limits, -inf/inf where free.
         stiffness: (nv,) per-DOF stiffness.
+        arrays: the tree flattened for the compiled kernels (`ModelArrays`).
 
     Frames, names, limits and stiffness are fixed once built (read-only arrays that cannot be
     replaced either): `iksolve.Solver` plans are made from them. Build a new model
@@ -191,7 +225,7 @@ class Model:
     """
 
     _FIXED = frozenset(("nodes", "joint_names", "dof_names", "lower", "upper", "stiffness",
-                        "rotational"))
+                        "rotational", "arrays"))
 
     def __setattr__(self, name: str, value: object) -> None:
         if name in Model._FIXED and name in self.__dict__:
@@ -312,6 +346,9 @@ class Model:
         self.lower.setflags(write=False)
         self.upper.setflags(write=False)
         self.stiffness.setflags(write=False)
+        self.arrays = ModelArrays(self._joint_int, self._origin, self._prim_int, self._prim_flt,
+                                  self._col_int, self._col_mult, self._scalar_q, self._scalar_v,
+                                  self._quat_q, self._quat_v, self.lower, self.upper)
 
     def _mimic_leader(self, node: Node) -> int:
         """Index of the 1-DOF scalar joint a mimic node follows."""

@@ -292,7 +292,7 @@ def solve(
         step_limit: (nv,) largest change of each DOF per iteration (the step clamp).
         sample_lo, sample_hi: (nq,) ranges for random restarts.
         seed_q, seed_frames: (K, nq) stored configurations and their world frames as
-            laid out by `Model._restart_table` (nj, 12, K); restarts start from them,
+            laid out by `Model.restart_table` (nj, 12, K); restarts start from them,
             nearest to the goals first, and draw random configurations once all K are used
             (K may be 0).
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
@@ -447,6 +447,7 @@ def _solve_in(
                 _clamp_residual(e_step, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP])
             for v in range(nv):
                 locked[v] = 0
+            pushing = False  # a DOF pushed against its limit in this step
             for _pass in range(3):
                 if _pass > 0:  # a DOF pushed against its limit: its column leaves the step
                     for v in range(nv):
@@ -475,13 +476,8 @@ def _solve_in(
                             (q[qi] <= lower[qi] + _AT_LIMIT and dq[v] < 0.0)
                             or (q[qi] >= upper[qi] - _AT_LIMIT and dq[v] > 0.0)):
                         locked[v] = 1
-                        newly = True
+                        newly = pushing = True
                 if not newly:
-                    break
-            pushing = False
-            for v in range(nv):
-                if locked[v]:
-                    pushing = True
                     break
             if not _all_finite(dq):  # a numerically failed step is never taken
                 action = end_attempt(drive_int, drive_flt, fparams, iparams, LOCAL_MINIMUM)
@@ -518,8 +514,10 @@ def _solve_in(
             history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
             hist_len += 1
         if keep:  # the best state so far
-            q_out[:] = q
-            errors_out[:] = errors
+            for i in range(nq):
+                q_out[i] = q[i]
+            for g in range(ng):
+                errors_out[g, 0], errors_out[g, 1] = errors[g, 0], errors[g, 1]
     status, success = outcome(drive_int)
     info[N_STATUS] = status
     info[N_ITERATIONS] = drive_int[A_TOTAL]

@@ -97,12 +97,13 @@ def _ball_turner(model: Model, state: State, node: int) -> Callable[[np.ndarray]
     What does not depend on the rotation (the axes, the frame before the ball, the limits)
     is read once, so a search over many rotations of one state pays for it once.
     """
-    joint_int, prim_int, prim_flt = model._joint_int, model._prim_int, model._prim_flt
+    arrays = model.arrays
+    joint_int, prim_int, prim_flt = arrays.joint_int, arrays.prim_int, arrays.prim_flt
     prims = range(joint_int[node, 1], joint_int[node, 2])
     coords = np.array([prim_int[p, 1] for p in prims])
     i, j, k = (int(np.argmax(prim_flt[p, 0:3])) for p in prims)
     parent = joint_int[node, 0]
-    before = model._origin[node, :3, :3]  # the joint frame's world rotation at zero angles
+    before = model.arrays.origin[node, :3, :3]  # the joint frame's world rotation at zero angles
     if parent >= 0:
         before = state.world[parent, :3, :3] @ before
     before_t, frame = before.T, state.world[node, :3, :3]

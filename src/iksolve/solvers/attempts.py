@@ -197,6 +197,7 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     driver = Driver(fparams, iparams)
     seed_q, seed_frames = restart_table(model, options.seed)
     seed_gap = np.zeros(0)
+    arrays = model.arrays
     state = evaluate(model, q0, goal_int, goal_flt)
     history = [state.history_row()]
     answer, _ = driver.started(state.cost, state.within(options))
@@ -205,8 +206,8 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         if answer == RESTART:
             q = np.empty(model.config_size)
             seed_gap = kernel_attempts.restart_start(
-                driver.attempt, seed_gap, q, q0, scale, model._scalar_q, model._scalar_v,
-                model._quat_q, model._quat_v, model.lower, model.upper, *model._sample_range,
+                driver.attempt, seed_gap, q, q0, scale, arrays.scalar_q, arrays.scalar_v,
+                arrays.quat_q, arrays.quat_v, arrays.lower, arrays.upper, *model.sample_range(),
                 seed_q, seed_frames, goal_int, goal_flt, fparams[F_SEED_TURN],
                 iparams[I_SEED])
             state = evaluate(model, q, goal_int, goal_flt)

@@ -124,9 +124,7 @@ def run_batch(model: Model, plan: Plan, effector: str, targets: np.ndarray,
         kb.solve_sequence(starts[0], *args)
     else:
         kb.solve_parallel(starts, *args)
-    success = info[:, 3] == 1
-    status = np.array(STATUSES)[info[:, 0]]
-    status[success] = "converged"
-    status[~success & (status == "converged")] = "local_minimum"
-    return BatchResult(q=q_out, success=success, status=status, iterations=info[:, 1].copy(),
-                       position_error=errors[:, 0].copy(), angle_error=errors[:, 1].copy())
+    status = np.array(STATUSES)[info[:, 0]]  # converged exactly where info[:, 3] says success
+    return BatchResult(q=q_out, success=info[:, 3] == 1, status=status,
+                       iterations=info[:, 1].copy(), position_error=errors[:, 0].copy(),
+                       angle_error=errors[:, 1].copy())

@@ -62,9 +62,10 @@ class _Sweep:
                     steps.append((unit.kind, unit.column, unit.coord, int(unit.dofs[0])))
                     step_moves.append(moves[node])
         # the kernels' `problem`: the model, the goals and the steps
-        self.problem = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
-                        model._scalar_q, model._scalar_v, model._quat_q, model._quat_v,
-                        model.lower, model.upper, scale, goal_int, goal_flt,
+        arrays = model.arrays
+        self.problem = (arrays.joint_int, arrays.origin, arrays.prim_int, arrays.prim_flt,
+                        arrays.scalar_q, arrays.scalar_v, arrays.quat_q, arrays.quat_v,
+                        arrays.lower, arrays.upper, scale, goal_int, goal_flt,
                         goal_rows(goal_int), np.array(steps, dtype=np.int64).reshape(-1, 4),
                         np.array(step_moves, dtype=np.int64).reshape(-1, goal_int.shape[0]))
 
@@ -92,7 +93,7 @@ def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.n
     One iteration is one sweep over the DOFs that move the goal effectors, deepest first
     (see the module docstring); the cost never increases. Stops within tolerance, after
     `stall_iterations` sweeps without progress ("local_minimum"), at `max_iterations` or the
-    time limit; then restarts from seeded random configurations (frozen DOFs kept at q0).
+    time limit; then restarts as the attempt driver draws them (frozen DOFs kept at q0).
     CCD converges linearly: give it more `max_iterations` than the Jacobian methods.
     Non-zero column scales (stiffness) do not change the steps; DOFs with scale 0 never move.
 

@@ -184,8 +184,8 @@ def solve_fabrik(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
 
     See the module docstring for the point model and the mapping back to joint values.
     Stops within tolerance (measured at q), after `stall_iterations` iterations without
-    progress ("local_minimum"), at `max_iterations` or the time limit; then restarts from
-    seeded random configurations (frozen DOFs kept at q0). The best q seen is returned.
+    progress ("local_minimum"), at `max_iterations` or the time limit; then restarts as
+    the attempt driver draws them (frozen DOFs kept at q0). The best q seen is returned.
 
     Args:
         model: the figure (no custom joints).

@@ -38,8 +38,9 @@ def goal_errors(model: Model, q: np.ndarray, goal_int: np.ndarray,
         kgoals.evaluate_goals(model.fk_array(q), goal_int, goal_flt, rows,
                               np.empty(rows[-1]), errors)
     else:
-        kgoals.errors_at(q, model._joint_int, model._origin, model._prim_int, model._prim_flt,
-                         len(model._col_int), goal_int, goal_flt, errors)
+        arrays = model.arrays
+        kgoals.errors_at(q, arrays.joint_int, arrays.origin, arrays.prim_int, arrays.prim_flt,
+                         len(arrays.col_int), goal_int, goal_flt, errors)
     return errors
 
 
@@ -105,9 +106,7 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
         InputError: a model with custom joints (not compiled).
     """
     check_compiled(model, method)
-    model_arrays = (model._joint_int, model._origin, model._prim_int, model._prim_flt,
-                    model._col_int, model._col_mult, model._scalar_q, model._scalar_v,
-                    model._quat_q, model._quat_v, model.lower, model.upper)
+    model_arrays = tuple(model.arrays)
     search = (*model._sample_range, *restart_table(model, options.seed), model._rest, scale,
               _step_limits(model, options))
     params = kernel_parameters(model, options, method)

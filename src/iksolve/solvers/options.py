@@ -24,10 +24,10 @@ class Options:
             (dls, lm, pinv, inverse, cg: short attempts and more restarts beat long ones),
             50 for the others (sdls, transpose, ccd, fabrik, lbfgsb, analytic).
         time_limit: wall-time budget of the whole solve [s] (None: unlimited).
-        restarts: restarts after a failed attempt. The compiled methods start them from
-            stored random configurations (`Model.restart_seeds`), those whose frames lie
-            nearest the goals first (a turn of 1 rad counts like an offset of a third of
-            `Model.characteristic_length`); the other families from random configurations.
+        restarts: restarts after a failed attempt. Every method starts them from stored
+            random configurations (`Model.restart_seeds`), those whose frames lie nearest
+            the goals first (a turn of 1 rad counts like an offset of a third of
+            `Model.characteristic_length`), then from random ones.
             None: 100 for dls, lm, pinv, inverse and cg (as roboticstoolbox's ``slimit``; of
             10,000 random Panda pose goals at 1e-5 m / 1e-4 rad, 20 restarts left dls 8
             unsolved and lm 12, 100 left 0 and 1; a goal out of reach then costs ~1.8 ms

@@ -62,7 +62,7 @@ class _Problem:
         """(n_free,) lower and upper bounds of y (infinite for quaternion offsets)."""
         lo = np.full(self.model.dof_count, -np.inf)
         hi = np.full(self.model.dof_count, np.inf)
-        qs, vs = self.model._scalar_q, self.model._scalar_v
+        qs, vs = self.model.arrays.scalar_q, self.model.arrays.scalar_v
         lo[vs] = self.model.lower[qs] - self.start[qs]
         hi[vs] = self.model.upper[qs] - self.start[qs]
         return lo[self.free] / self.factor, hi[self.free] / self.factor
@@ -85,12 +85,13 @@ class _Problem:
         """``0.5 |e|^2`` and its gradient (n_free,) at offsets y."""
         state = self.state(y)
         model = self.model
-        goal_jacobian(state.world, model._joint_int, model._col_int, model._col_mult,
+        arrays = model.arrays
+        goal_jacobian(state.world, arrays.joint_int, arrays.col_int, arrays.col_mult,
                       state.col_axis, state.col_point, self.goal_int, self.goal_flt, self.rows,
                       self.jac, self.scratch, self.scratch2)
         grad = -(self.jac.T @ state.residual)
         dq = self._tangent(y)
-        for v in model._quat_v:
+        for v in arrays.quat_v:
             grad[v:v + 3] = _right_jacobian(dq[v:v + 3]).T @ grad[v:v + 3]
         return state.cost, grad[self.free] * self.factor
 
@@ -139,7 +140,7 @@ def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
 
     Each attempt runs up to `max_iterations` L-BFGS-B iterations and stops early within
     tolerance, after `stall_iterations` iterations without `min_progress`, or at the time
-    limit; failed attempts restart from seeded random configurations (frozen DOFs kept).
+    limit; failed attempts restart as the attempt driver draws them (frozen DOFs kept).
     Works for every goal kind and joint type (custom joints too); needs scipy.
 
     Args:

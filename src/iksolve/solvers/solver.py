@@ -17,7 +17,8 @@ import numpy as np
 from ..camera import Camera
 from ..errors import InputError
 from ..goals import POSE, POSITION, Goal, encode_goals
-from ..kernels.layout import G_TARGET, G_TOLERANCE
+from ..kernels import attempts as kernel_attempts
+from ..kernels.layout import G_TARGET, G_TOLERANCE, STATUSES
 from ..model import Model
 from .analytic import solve_analytic
 from .batch import BatchResult, run_batch
@@ -192,9 +193,10 @@ class Solver:
         second.iterations += result.iterations
         second.time += result.time
         second.history = np.concatenate([result.history, second.history])
-        better = second.success or second.position_error + second.angle_error < (
-            result.position_error + result.angle_error)
-        return second if better else result
+        # (the errors stand for the cost: the two methods may scale their columns differently)
+        return second if kernel_attempts.better(
+            second.success, second.position_error + second.angle_error, result.success,
+            result.position_error + result.angle_error) else result
 
     def _solve_chains(self, goal_int: np.ndarray, goal_flt: np.ndarray,
                       q0: np.ndarray) -> Result:
@@ -209,8 +211,7 @@ class Solver:
             histories.append(last.history)
         errors = goal_errors(model, q, goal_int, goal_flt)
         success = within_tolerance(errors, goal_flt, opts)
-        status = "converged" if success else ("local_minimum" if last.status == "converged"
-                                              else last.status)
+        status = STATUSES[kernel_attempts.final_status(STATUSES.index(last.status), success)]
         return Result(q=q, success=success, status=status, iterations=iterations,
                       position_error=float(max(errors[:, 0].max(), 0.0)),
                       angle_error=float(max(errors[:, 1].max(), 0.0)),

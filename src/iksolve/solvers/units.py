@@ -59,11 +59,11 @@ def joint_units(model: Model, node: int, scale: np.ndarray) -> list[Unit]:
 
     Mimic followers own no DOFs and give no units.
     """
-    joint_int, prim_int = model._joint_int, model._prim_int
+    joint_int, prim_int = model.arrays.joint_int, model.arrays.prim_int
     units = []
     for p in range(joint_int[node, 1], joint_int[node, 2]):
         kind, coord, column = int(prim_int[p, 0]), int(prim_int[p, 1]), int(prim_int[p, 2])
-        dof = int(model._col_int[column, 1])
+        dof = int(model.arrays.col_int[column, 1])
         if model._dof_owner[dof] != node:
             continue
         end = dof + (3 if kind == QUATERNION else 1)
