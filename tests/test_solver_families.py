@@ -217,7 +217,7 @@ def _attempt_under_a_driver(attempt, model, options, state):
     driver = Driver(*kernel_parameters(model, options, "ccd"))
     driver.started(state.cost, state.within(options))
     answer, kept, rows = attempt(state, driver)
-    return answer, driver.outcome()[0], driver.total, kept, np.array(rows)
+    return answer, driver.outcome()[0], driver.state.total, kept, np.array(rows)
 
 
 @pytest.mark.parametrize(("model", "effectors", "pose"), CCD_FIGURES)

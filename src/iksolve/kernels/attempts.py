@@ -17,9 +17,10 @@ just reported is the best of the solve so far (the family keeps it). It owns eve
 - the solve's status is its best attempt's, or time_limit when time ran out first, and
   converged exactly when the answer is within tolerance (`final_status`).
 
-The driver's memory is two small arrays laid out by ``ATTEMPT_INTS`` and ``ATTEMPT_FLOATS``
-of `iksolve.kernels.layout`; its parameters are the solve's ``fparams`` and ``iparams``.
-Compiled families call it inline; Python families through `iksolve.solvers.attempts`.
+The driver's memory is a `iksolve.kernels.layout.DriverState`, a tuple of numbers each call
+takes and returns (in compiled code it stays in registers); its parameters are the solve's
+``fparams`` and ``iparams``. Compiled families call it inline; Python families through
+`iksolve.solvers.attempts`.
 """
 
 from __future__ import annotations
@@ -29,20 +30,6 @@ from numba import njit
 
 from .clock import monotonic_seconds
 from .layout import (
-    A_ATTEMPT,
-    A_ATTEMPT_BEST,
-    A_BEST_ATTEMPT,
-    A_BEST_COST,
-    A_BEST_DONE,
-    A_BEST_STATUS,
-    A_COST,
-    A_OUT_OF_TIME,
-    A_SINCE_BEST,
-    A_STALL,
-    A_STATUS,
-    A_STEPS,
-    A_T_START,
-    A_TOTAL,
     CONVERGED,
     F_PROGRESS,
     F_TIME,
@@ -65,6 +52,7 @@ from .layout import (
     POSE,
     POSITION,
     TIME_LIMIT,
+    DriverState,
 )
 
 STEP, RESTART, STOP = 0, 1, 2  # the driver's answers
@@ -112,78 +100,69 @@ def lm_damping(damping_sq: float, cost: float, trial_cost: float) -> tuple[bool,
 
 # ----------------------------------------------------------------- the driver
 @njit(cache=True, inline="always")
-def begin(ints: np.ndarray, floats: np.ndarray) -> None:
-    """Start a solve: no attempt made yet, the clock started."""
-    ints[:] = 0
-    ints[A_BEST_STATUS] = MAX_ITERATIONS
-    ints[A_BEST_ATTEMPT] = -1
-    floats[:] = 0.0
-    floats[A_T_START] = monotonic_seconds()
-    floats[A_BEST_COST] = np.inf
+def begin() -> DriverState:
+    """The driver at the start of a solve: no attempt made yet, the clock started."""
+    return DriverState(0, 0, 0, 0, 0, MAX_ITERATIONS, MAX_ITERATIONS, False, -1, False,
+                       monotonic_seconds(), 0.0, 0.0, np.inf)
 
 
 @njit(cache=True, inline="always")
-def _out_of_time(floats: np.ndarray, fparams: np.ndarray) -> bool:
+def _out_of_time(d: DriverState, fparams: np.ndarray) -> bool:
     limit = fparams[F_TIME]
-    return limit < np.inf and monotonic_seconds() - floats[A_T_START] > limit
+    return limit < np.inf and monotonic_seconds() - d.t_start > limit
 
 
 @njit(cache=True, inline="always")
-def _keep(ints: np.ndarray, floats: np.ndarray, cost: float, done: bool) -> bool:
-    """Make the state just reported the best if it is better; True when it is."""
-    if ints[A_BEST_ATTEMPT] >= 0 and not better(done, cost, ints[A_BEST_DONE] == 1,
-                                                floats[A_BEST_COST]):
-        return False
-    floats[A_BEST_COST] = cost
-    ints[A_BEST_DONE] = 1 if done else 0
-    ints[A_BEST_ATTEMPT] = ints[A_ATTEMPT]
-    return True
+def _reported(d: DriverState, steps: int, total: int, stall: int, since_best: int,
+              cost: float, attempt_best: float, done: bool) -> tuple[DriverState, bool]:
+    """The driver after a state was reported, and whether that state is now the best."""
+    keep = d.best_attempt < 0 or better(done, cost, d.best_done, d.best_cost)
+    return DriverState(d.attempt, steps, total, stall, since_best, d.status, d.best_status,
+                       done if keep else d.best_done, d.attempt if keep else d.best_attempt,
+                       d.out_of_time, d.t_start, cost, attempt_best,
+                       cost if keep else d.best_cost), keep
 
 
 @njit(cache=True, inline="always")
-def end_attempt(ints: np.ndarray, floats: np.ndarray, fparams: np.ndarray, iparams: np.ndarray,
-         status: int) -> int:
-    """End the attempt with `status`: RESTART, or STOP when done, out of time or restarts.
+def end_attempt(d: DriverState, fparams: np.ndarray, iparams: np.ndarray,
+                status: int) -> tuple[DriverState, int]:
+    """End the attempt with `status`: the driver, and RESTART or STOP (done, time, restarts).
 
     A family calls it when it can make no step at all (a zero or non-finite one, or its
     own search ended, as L-BFGS-B's does); the step is not counted.
     """
-    ints[A_STATUS] = status
-    if ints[A_BEST_ATTEMPT] == ints[A_ATTEMPT]:
-        ints[A_BEST_STATUS] = status
-    if status == CONVERGED:
-        return STOP
-    if status == TIME_LIMIT or monotonic_seconds() - floats[A_T_START] > fparams[F_TIME]:
-        ints[A_OUT_OF_TIME] = 1
-        return STOP
-    if ints[A_ATTEMPT] >= iparams[I_RESTARTS]:
-        return STOP
-    ints[A_ATTEMPT] += 1
-    return RESTART
+    best_status = status if d.best_attempt == d.attempt else d.best_status
+    out_of_time = status == TIME_LIMIT or (
+        status != CONVERGED and monotonic_seconds() - d.t_start > fparams[F_TIME])
+    more = status != CONVERGED and not out_of_time and d.attempt < iparams[I_RESTARTS]
+    return DriverState(d.attempt + 1 if more else d.attempt, d.steps, d.total, d.stall,
+                       d.since_best, status, best_status, d.best_done, d.best_attempt,
+                       out_of_time, d.t_start, d.cost, d.attempt_best,
+                       d.best_cost), RESTART if more else STOP
 
 
 @njit(cache=True, inline="always")
-def started(ints: np.ndarray, floats: np.ndarray, fparams: np.ndarray, iparams: np.ndarray,
-            cost: float, done: bool) -> tuple[int, bool]:
-    """An attempt's start was evaluated (its cost, within tolerance): what next, and keep it?"""
-    ints[A_STEPS] = 0
-    ints[A_STALL] = 0
-    ints[A_SINCE_BEST] = 0
-    floats[A_COST] = cost
-    floats[A_ATTEMPT_BEST] = cost
-    keep = _keep(ints, floats, cost, done)
+def started(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: float,
+            done: bool) -> tuple[DriverState, int, bool]:
+    """An attempt's start was evaluated (its cost, within tolerance).
+
+    Returns the driver, its answer, and whether to keep that start as the best state.
+    """
+    d, keep = _reported(d, 0, d.total, 0, 0, cost, cost, done)
     if done:
-        return end_attempt(ints, floats, fparams, iparams, CONVERGED), keep
-    if _out_of_time(floats, fparams):
-        return end_attempt(ints, floats, fparams, iparams, TIME_LIMIT), keep
-    return STEP, keep
+        d, answer = end_attempt(d, fparams, iparams, CONVERGED)
+    elif _out_of_time(d, fparams):
+        d, answer = end_attempt(d, fparams, iparams, TIME_LIMIT)
+    else:
+        answer = STEP
+    return d, answer, keep
 
 
 @njit(cache=True, inline="always")
-def stepped(ints: np.ndarray, floats: np.ndarray, fparams: np.ndarray, iparams: np.ndarray,
-            cost: float, done: bool, accepted: bool, pushing: bool, stuck: bool
-            ) -> tuple[int, bool]:
-    """A step was taken: what next, and keep the state it left?
+def stepped(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: float,
+            done: bool, accepted: bool, pushing: bool, stuck: bool
+            ) -> tuple[DriverState, int, bool]:
+    """A step was taken: the driver, its answer, and whether to keep the state it left.
 
     Args:
         cost: the cost after the step (the state's, unchanged when the step was refused).
@@ -193,41 +172,37 @@ def stepped(ints: np.ndarray, floats: np.ndarray, fparams: np.ndarray, iparams: 
         stuck: after this step the family can make no further progress (lm's damping past
             its cap).
     """
-    before = floats[A_COST]
-    ints[A_STEPS] += 1
-    ints[A_TOTAL] += 1
+    stall = d.stall
     if accepted:
-        ints[A_STALL] = ints[A_STALL] + 1 if before - cost <= fparams[F_PROGRESS] * before else 0
+        stall = stall + 1 if d.cost - cost <= fparams[F_PROGRESS] * d.cost else 0
     elif iparams[I_METHOD] != LM:  # lm's refusals raise its damping, whose cap ends it
-        ints[A_STALL] += 1
-    floats[A_COST] = cost
-    if cost < (1.0 - PLATEAU_DROP) * floats[A_ATTEMPT_BEST]:
-        floats[A_ATTEMPT_BEST] = cost
-        ints[A_SINCE_BEST] = 0
-    else:
-        ints[A_SINCE_BEST] += 1
+        stall += 1
+    attempt_best, since_best = d.attempt_best, d.since_best + 1
+    if cost < (1.0 - PLATEAU_DROP) * attempt_best:
+        attempt_best, since_best = cost, 0
     plateau = iparams[I_PLATEAU]
     if pushing and plateau > PLATEAU_STEPS_PUSHING:
         plateau = PLATEAU_STEPS_PUSHING
-    keep = _keep(ints, floats, cost, done)
+    d, keep = _reported(d, d.steps + 1, d.total + 1, stall, since_best, cost, attempt_best,
+                        done)
+    answer = STEP
     if done:
-        return end_attempt(ints, floats, fparams, iparams, CONVERGED), keep
-    if stuck or ints[A_STALL] >= iparams[I_STALL] or 0 < plateau <= ints[A_SINCE_BEST]:
-        return end_attempt(ints, floats, fparams, iparams, LOCAL_MINIMUM), keep
-    if ints[A_STEPS] >= iparams[I_MAX_ITER]:
-        return end_attempt(ints, floats, fparams, iparams, MAX_ITERATIONS), keep
-    if _out_of_time(floats, fparams):
-        return end_attempt(ints, floats, fparams, iparams, TIME_LIMIT), keep
-    return STEP, keep
+        d, answer = end_attempt(d, fparams, iparams, CONVERGED)
+    elif stuck or stall >= iparams[I_STALL] or 0 < plateau <= since_best:
+        d, answer = end_attempt(d, fparams, iparams, LOCAL_MINIMUM)
+    elif d.steps >= iparams[I_MAX_ITER]:
+        d, answer = end_attempt(d, fparams, iparams, MAX_ITERATIONS)
+    elif _out_of_time(d, fparams):
+        d, answer = end_attempt(d, fparams, iparams, TIME_LIMIT)
+    return d, answer, keep
 
 
 @njit(cache=True, inline="always")
-def outcome(ints: np.ndarray) -> tuple[int, bool]:
+def outcome(d: DriverState) -> tuple[int, bool]:
     """The solve's status and whether its best state is within tolerance, once STOP came."""
-    success = ints[A_BEST_DONE] == 1
-    if ints[A_OUT_OF_TIME] == 1 and not success:
+    if d.out_of_time and not d.best_done:
         return TIME_LIMIT, False
-    return final_status(ints[A_BEST_STATUS], success), success
+    return final_status(d.best_status, d.best_done), d.best_done
 
 
 # ----------------------------------------------------------------- where restarts start

@@ -22,7 +22,6 @@ from .clock import monotonic_seconds
 from .goals import _world_point, evaluate_goals
 from .kinematics import forward_kinematics, integrate
 from .layout import (
-    A_T_START,
     F_ANGLE_TOL,
     F_TIME,
     F_TOL,
@@ -35,6 +34,7 @@ from .layout import (
     ORIENTATION,
     POSE,
     POSITION,
+    DriverState,
 )
 from .rotation import nearest_angle, rotvec_from_matrix
 from .solve import max_errors
@@ -161,15 +161,15 @@ def ccd_sweep(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
 
 @njit(cache=True)
 def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
-                drive_int: np.ndarray, drive_flt: np.ndarray, fparams: np.ndarray,
-                iparams: np.ndarray, history: np.ndarray, best: tuple[np.ndarray, ...]
-                ) -> tuple[int, int, bool]:
+                drive: DriverState, fparams: np.ndarray, iparams: np.ndarray,
+                history: np.ndarray, best: tuple[np.ndarray, ...]
+                ) -> tuple[DriverState, int, int, bool]:
     """Sweeps from `state` until the attempt driver (`iksolve.kernels.attempts`) says stop.
 
-    The driver has seen the attempt's start (``started``); each sweep is a step. `state` and
+    `drive` has seen the attempt's start (``started``); each sweep is a step. `state` and
     `best` are tuples of arrays as in `ccd_sweep` (with its `problem`): `state` ends at the
     last sweep, `best` gets every state the driver keeps. `history` (rows, 3) gets a row per
-    sweep as long as it has room. Returns the driver's answer (RESTART or STOP), the rows
+    sweep as long as it has room. Returns the driver, its answer (RESTART or STOP), the rows
     written and whether a state was kept.
     """
     q, world, col_axis, col_point, residual, errors = state
@@ -177,17 +177,18 @@ def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
     action, rows, kept = STEP, 0, False
     while action == STEP:
-        seconds = fparams[F_TIME] - (monotonic_seconds() - drive_flt[A_T_START])
+        seconds = fparams[F_TIME] - (monotonic_seconds() - drive.t_start)
         cost = ccd_sweep(state, problem, seconds)
         if rows < history.shape[0]:
             history[rows, 0] = cost
             history[rows, 1], history[rows, 2] = max_errors(errors)
             rows += 1
-        action, keep = stepped(drive_int, drive_flt, fparams, iparams, cost,
-                               converged(errors, goal_flt, tol, angle_tol), True, False, False)
+        drive, action, keep = stepped(drive, fparams, iparams, cost,
+                                      converged(errors, goal_flt, tol, angle_tol), True, False,
+                                      False)
         if keep:
             best_q, best_world, best_axis, best_point, best_residual, best_errors = best
             best_q[:], best_world[:], best_axis[:] = q, world, col_axis
             best_point[:], best_residual[:], best_errors[:] = col_point, residual, errors
             kept = True
-    return action, rows, kept
+    return drive, action, rows, kept

@@ -11,6 +11,7 @@ a constant. The layouts are built from field lists (name, width) in order, and `
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -140,30 +141,24 @@ N_STATUS, N_ITERATIONS, N_RESTARTS, N_HISTORY, N_SINGULAR, N_SUCCESS = (
     _INFO[name] for name, _ in INFO_FIELDS)
 INFO_SIZE = _INFO[""]
 
-# the attempt driver's memory (`iksolve.kernels.attempts`)
-ATTEMPT_INTS = (
-    ("attempt", 1),  # the attempt under way: 0 for the first, k for restart k
-    ("steps", 1),  # steps of this attempt
-    ("total", 1),  # steps of all attempts
-    ("stall", 1),  # steps in a row without progress
-    ("since_best", 1),  # steps since this attempt's best cost last fell by PLATEAU_DROP
-    ("status", 1),  # how the last attempt ended
-    ("best_status", 1),  # how the attempt of the best state ended
-    ("best_done", 1),  # 1: the best state is within tolerance
-    ("best_attempt", 1),  # the attempt of the best state (-1: none yet)
-    ("out_of_time", 1),  # 1: the time limit ended the solve
-)
-ATTEMPT_FLOATS = (
-    ("t_start", 1),  # the clock when the solve began [s]
-    ("cost", 1),  # the cost of the current state
-    ("attempt_best", 1),  # this attempt's best cost (for the plateau rule)
-    ("best_cost", 1),  # the best state's cost
-)
-_A_INTS, _A_FLOATS = _starts(ATTEMPT_INTS), _starts(ATTEMPT_FLOATS)
-(A_ATTEMPT, A_STEPS, A_TOTAL, A_STALL, A_SINCE_BEST, A_STATUS, A_BEST_STATUS, A_BEST_DONE,
- A_BEST_ATTEMPT, A_OUT_OF_TIME) = (_A_INTS[name] for name, _ in ATTEMPT_INTS)
-A_T_START, A_COST, A_ATTEMPT_BEST, A_BEST_COST = (_A_FLOATS[name] for name, _ in ATTEMPT_FLOATS)
-ATTEMPT_INTS_SIZE, ATTEMPT_FLOATS_SIZE = _A_INTS[""], _A_FLOATS[""]
+class DriverState(NamedTuple):
+    """The attempt driver's memory (`iksolve.kernels.attempts`): what it knows of a solve."""
+
+    attempt: int  # the attempt under way: 0 for the first, k for restart k
+    steps: int  # steps of this attempt
+    total: int  # steps of all attempts
+    stall: int  # steps in a row without progress
+    since_best: int  # steps since this attempt's best cost last fell by PLATEAU_DROP
+    status: int  # how the last attempt ended
+    best_status: int  # how the attempt of the best state ended
+    best_done: bool  # the best state is within tolerance
+    best_attempt: int  # the attempt of the best state (-1: none yet)
+    out_of_time: bool  # the time limit ended the solve
+    t_start: float  # the clock when the solve began [s]
+    cost: float  # the cost of the current state
+    attempt_best: float  # this attempt's best cost (for the plateau rule)
+    best_cost: float  # the best state's cost
+
 
 # ----------------------------------------------------------------- the packed plan
 # `iksolve.kernels.single.solve_packed` takes what stays fixed for a model and its options

@@ -29,10 +29,6 @@ from .attempts import (
 from .goals import evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
 from .layout import (
-    A_ATTEMPT,
-    A_TOTAL,
-    ATTEMPT_FLOATS_SIZE,
-    ATTEMPT_INTS_SIZE,
     CG,
     DISTANCE,
     F_ANGLE_TOL,
@@ -235,7 +231,7 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
     state = _state_size(nj, nc, m, ng)
     k = min(m, nv)
     return (2 * state + m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
-            + 2 * m + 2 * nv + ATTEMPT_FLOATS_SIZE)
+            + 2 * m + 2 * nv)
 
 
 @njit(cache=True, inline="always")
@@ -247,8 +243,7 @@ def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int, extra: int
     integer buffer `extra_ints` more, at its end.
     """
     ng = goal_int.shape[0]
-    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + ATTEMPT_INTS_SIZE + extra_ints,
-                    dtype=np.int64)
+    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + extra_ints, dtype=np.int64)
     _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
     size = _pool_size(nq, nv, nj, nc, ints[ng], ng)
     return ints, np.empty(size + extra), size
@@ -365,7 +360,7 @@ def _solve_in(
     ng = goal_int.shape[0]
     method = iparams[I_METHOD]
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
-    # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks, the driver's
+    # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks
     nb = _block_count(goal_int)
     rows = ints[:ng + 1]
     m = rows[-1]
@@ -376,7 +371,6 @@ def _solve_in(
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
     locked = ints[ng + nb + 2 + nv:ng + nb + 2 + 2 * nv]  # 1: at a limit it is pushed against
-    drive_int = ints[ng + nb + 2 + 2 * nv:ng + nb + 2 + 2 * nv + ATTEMPT_INTS_SIZE]
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
     state = _state_size(nj, nc, m, ng)
     no_custom = view_of(pool, 0, (0, 4, 4))
@@ -406,17 +400,16 @@ def _solve_in(
     gram, at = _take(pool, at, (k, k))
     small, at = _take(pool, at, (k,))
     work, at = _take(pool, at, (2 * m + 2 * nv,))
-    drive_flt, at = _take(pool, at, (ATTEMPT_FLOATS_SIZE,))  # the attempt driver's memory
 
     seed_gap = pool[:0]  # distances to the stored configurations, from the first restart
     hist_len = 0
     singular = False
-    begin(drive_int, drive_flt)
+    drive = begin()
     action = RESTART
     damping_sq, cost = 0.0, 0.0
     while action != STOP:
         if action == RESTART:  # a new attempt: the start, or the next restart's
-            attempt = drive_int[A_ATTEMPT]
+            attempt = drive.attempt
             if attempt == 0:
                 q[:] = q0
                 clamp_to_limits(q, lower, upper, quat_q)
@@ -430,7 +423,7 @@ def _solve_in(
             _evaluate(world, goal_int, goal_flt, rows, e, errors)
             cost = 0.5 * dot(e, e)
             damping_sq = fparams[F_DAMPING] ** 2
-            action, keep = started(drive_int, drive_flt, fparams, iparams, cost,
+            drive, action, keep = started(drive, fparams, iparams, cost,
                                    converged(errors, goal_flt, tol, angle_tol))
         else:
             _goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
@@ -480,7 +473,7 @@ def _solve_in(
                 if not newly:
                     break
             if not _all_finite(dq):  # a numerically failed step is never taken
-                action = end_attempt(drive_int, drive_flt, fparams, iparams, LOCAL_MINIMUM)
+                drive, action = end_attempt(drive, fparams, iparams, LOCAL_MINIMUM)
                 continue
             beta = 1.0
             for v in range(nv):
@@ -506,7 +499,7 @@ def _solve_in(
                 for i in range(state):  # world .. errors lie in pool[:state], the trial next
                     pool[i] = pool[state + i]
                 cost = t_cost
-            action, keep = stepped(drive_int, drive_flt, fparams, iparams, cost,
+            drive, action, keep = stepped(drive, fparams, iparams, cost,
                                    converged(errors, goal_flt, tol, angle_tol), accept, pushing,
                                    stuck)
         if hist_len < history.shape[0]:
@@ -518,10 +511,10 @@ def _solve_in(
                 q_out[i] = q[i]
             for g in range(ng):
                 errors_out[g, 0], errors_out[g, 1] = errors[g, 0], errors[g, 1]
-    status, success = outcome(drive_int)
+    status, success = outcome(drive)
     info[N_STATUS] = status
-    info[N_ITERATIONS] = drive_int[A_TOTAL]
-    info[N_RESTARTS] = drive_int[A_ATTEMPT]
+    info[N_ITERATIONS] = drive.total
+    info[N_RESTARTS] = drive.attempt
     info[N_HISTORY] = hist_len
     info[N_SINGULAR] = 1 if singular else 0
     info[N_SUCCESS] = 1 if success else 0

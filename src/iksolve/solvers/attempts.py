@@ -22,10 +22,6 @@ from ..kernels import attempts as kernel_attempts
 from ..kernels.attempts import RESTART, STEP, STOP
 from ..kernels.goals import evaluate_goals, goal_rows
 from ..kernels.layout import (
-    A_ATTEMPT,
-    A_TOTAL,
-    ATTEMPT_FLOATS_SIZE,
-    ATTEMPT_INTS_SIZE,
     F_SEED_TURN,
     F_TIME,
     G_KIND,
@@ -109,36 +105,27 @@ class Driver:
         fparams, iparams: the solve's parameters (`iksolve.solvers.options.kernel_parameters`).
 
     Attributes:
+        state: the driver's memory (`iksolve.kernels.layout.DriverState`).
         deadline: `time.perf_counter` value after which no step should start (inf: none).
     """
 
     def __init__(self, fparams: np.ndarray, iparams: np.ndarray) -> None:
         self.fparams, self.iparams = fparams, iparams
-        self.ints = np.empty(ATTEMPT_INTS_SIZE, dtype=np.int64)
-        self.floats = np.empty(ATTEMPT_FLOATS_SIZE)
-        kernel_attempts.begin(self.ints, self.floats)
+        self.state = kernel_attempts.begin()
         self.deadline = time.perf_counter() + fparams[F_TIME]
-
-    @property
-    def attempt(self) -> int:
-        """The attempt under way: 0 for the first, k for restart k."""
-        return int(self.ints[A_ATTEMPT])
-
-    @property
-    def total(self) -> int:
-        """Steps over all attempts."""
-        return int(self.ints[A_TOTAL])
 
     def started(self, cost: float, done: bool) -> tuple[int, bool]:
         """An attempt's start was evaluated: the driver's answer, and whether to keep it."""
-        return kernel_attempts.started(self.ints, self.floats, self.fparams, self.iparams,
-                                       cost, done)
+        self.state, answer, keep = kernel_attempts.started(self.state, self.fparams,
+                                                           self.iparams, cost, done)
+        return answer, keep
 
     def stepped(self, cost: float, done: bool, accepted: bool = True, pushing: bool = False,
                 stuck: bool = False) -> tuple[int, bool]:
         """A step was taken (see `iksolve.kernels.attempts.stepped`): answer, and keep?"""
-        return kernel_attempts.stepped(self.ints, self.floats, self.fparams, self.iparams,
-                                       cost, done, accepted, pushing, stuck)
+        self.state, answer, keep = kernel_attempts.stepped(
+            self.state, self.fparams, self.iparams, cost, done, accepted, pushing, stuck)
+        return answer, keep
 
     def gave_up(self) -> int:
         """End the attempt at a local minimum without a step: the family can make none.
@@ -146,12 +133,13 @@ class Driver:
         (Its step was zero or not finite, or its own search, L-BFGS-B's, ended.) Returns
         the driver's next answer.
         """
-        return kernel_attempts.end_attempt(self.ints, self.floats, self.fparams, self.iparams,
-                                           LOCAL_MINIMUM)
+        self.state, answer = kernel_attempts.end_attempt(self.state, self.fparams,
+                                                         self.iparams, LOCAL_MINIMUM)
+        return answer
 
     def outcome(self) -> tuple[str, bool]:
         """The solve's status and whether its best state is within tolerance."""
-        status, success = kernel_attempts.outcome(self.ints)
+        status, success = kernel_attempts.outcome(self.state)
         return STATUSES[status], bool(success)
 
 
@@ -206,7 +194,7 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         if answer == RESTART:
             q = np.empty(model.config_size)
             seed_gap = kernel_attempts.restart_start(
-                driver.attempt, seed_gap, q, q0, scale, arrays.scalar_q, arrays.scalar_v,
+                driver.state.attempt, seed_gap, q, q0, scale, arrays.scalar_q, arrays.scalar_v,
                 arrays.quat_q, arrays.quat_v, arrays.lower, arrays.upper, *model.sample_range(),
                 seed_q, seed_frames, goal_int, goal_flt, fparams[F_SEED_TURN],
                 iparams[I_SEED])
@@ -220,8 +208,9 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         if kept is not None:
             best = kept
     status, _ = driver.outcome()
-    return finish(model, goal_int, goal_flt, best.q, options, method, status, driver.total,
-                  history, driver.attempt, time.perf_counter() - start)
+    return finish(model, goal_int, goal_flt, best.q, options, method, status,
+                  driver.state.total, history, driver.state.attempt,
+                  time.perf_counter() - start)
 
 
 def finish(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q: np.ndarray,

@@ -76,9 +76,8 @@ class _Sweep:
                   state.col_point.copy(), state.residual.copy(), state.errors.copy())
         best = tuple(np.empty_like(a) for a in arrays)
         history = np.empty((min(int(driver.iparams[I_MAX_ITER]), HISTORY_CAP), 3))
-        answer, rows, kept = kernel_ccd.ccd_attempt(arrays, self.problem, driver.ints,
-                                                    driver.floats, driver.fparams,
-                                                    driver.iparams, history, best)
+        driver.state, answer, rows, kept = kernel_ccd.ccd_attempt(
+            arrays, self.problem, driver.state, driver.fparams, driver.iparams, history, best)
         best_state = None
         if kept:
             residual = best[4]
