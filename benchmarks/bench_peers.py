@@ -246,8 +246,11 @@ def check(chain: Chain, T_base_goal: np.ndarray, q: np.ndarray | None) -> bool:
 # ----------------------------------------------------------------------------- solvers
 
 
-def iksolve_single(chain: Chain, method: str | None) -> Single:
-    """The public ``ik.solve`` of iksolve, its default method or the one named."""
+def iksolve_single(chain: Chain, method: str | None, reused: bool = False) -> Single:
+    """The public ``ik.solve`` of iksolve (its default method or the one named).
+
+    With `reused`, one ``ik.Solver`` made beforehand solves every goal instead.
+    """
     import iksolve as ik
 
     model = ik.load(chain.urdf, base=chain.base, tip=chain.tip)
@@ -256,13 +259,20 @@ def iksolve_single(chain: Chain, method: str | None) -> Single:
     options: dict[str, Any] = {"tolerance": POSITION_TOL, "angle_tolerance": ANGLE_TOL}
     if method is not None:
         options["method"] = method
+    default = inspect.signature(ik.solve).parameters["method"].default
+    if reused:
+        solver = ik.Solver(model, **options)
+        label = f"iksolve Solver.solve ({method or f'default {default}'})"
 
-    def solve(goal: Any) -> Any:
-        return ik.solve(model, goal, **options)
+        def solve(goal: Any) -> Any:
+            return solver.solve(goal)
+    else:
+        label = f"iksolve solve ({method or f'default {default}'})"
+
+        def solve(goal: Any) -> Any:
+            return ik.solve(model, goal, **options)
 
     solve(ik.Pose(chain.tip, fk(chain, model.rest_pose())))  # compile / load the cache
-    default = inspect.signature(ik.solve).parameters["method"].default
-    label = f"iksolve solve ({method or f'default {default}'})"
     return Single(label, lambda T: ik.Pose(chain.tip, T), solve,
                   lambda r: (np.asarray(r.q), bool(r.success)))
 
@@ -468,7 +478,7 @@ def run_single(solver: Single, chain: Chain, T: np.ndarray) -> None:
 def row(name: str, n: int, ok: int, median: str, p95: str, rate: float,
         claimed: int | None) -> str:
     """One markdown table row; claimed is None for a solver that reports no success flag."""
-    return (f"| {name:<28} | {n:>5} | {100.0 * ok / n:>9.1f} | {median:>10} | {p95:>10} | "
+    return (f"| {name:<34} | {n:>5} | {100.0 * ok / n:>9.1f} | {median:>10} | {p95:>10} | "
             f"{rate:>9.0f} | {'-' if claimed is None else claimed:>15} |")
 
 
@@ -480,6 +490,7 @@ def bench_robot(chain: Chain, args: argparse.Namespace, threads: int) -> list[st
     singles = [s for s in (
         build(lambda: iksolve_single(chain, None), "iksolve solve", notes),
         build(lambda: iksolve_single(chain, "lm"), "iksolve solve (lm)", notes),
+        build(lambda: iksolve_single(chain, None, reused=True), "iksolve Solver.solve", notes),
         build(lambda: rtb_single(chain), "roboticstoolbox", notes),
         build(lambda: tracik_single(chain), "pytracik", notes),
         build(lambda: ikpy_single(chain), "ikpy", notes),
@@ -507,9 +518,9 @@ def bench_robot(chain: Chain, args: argparse.Namespace, threads: int) -> list[st
              f"{len(chain.joint_names)} DOF, {args.goals} goals, solvers taking turns {turns} "
              f"(load average {load:.2f})",
              "",
-             f"| {'solver':<28} | {'n':>5} | {'success %':>9} | {'median us':>10} | "
+             f"| {'solver':<34} | {'n':>5} | {'success %':>9} | {'median us':>10} | "
              f"{'p95 us':>10} | {'goals/s':>9} | {'claimed, failed':>15} |",
-             f"|{'-' * 30}|{'-' * 7}|{'-' * 11}|{'-' * 12}|{'-' * 12}|{'-' * 11}|{'-' * 17}|"]
+             f"|{'-' * 36}|{'-' * 7}|{'-' * 11}|{'-' * 12}|{'-' * 12}|{'-' * 11}|{'-' * 17}|"]
     for solver in singles:
         us = np.array(solver.times) * 1e6
         lines.append(row(solver.name, len(us), sum(solver.ok), f"{np.median(us):.1f}",

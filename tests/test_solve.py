@@ -1,5 +1,7 @@
 """The Jacobian solvers: reachable goals reached, limits kept, honest status, repeatable."""
 
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -618,3 +620,32 @@ def test_restart_order_distances_match_the_stored_frames():
                                             axis=(1, 2)))
     expected += np.sum((world[:, link3, :3, 3] - (0.1, 0.2, 0.3)) ** 2, axis=1)
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-14)
+
+
+def test_singular_and_limit_pushed_inverse_solves_never_raise_from_the_kernel():
+    # a frozen DOF leaves a zero column, so the square system's J is 6 x 7; joints pushed
+    # against their limits zero more columns (singular): thousands in one process, which a
+    # kernel raising through its unmanaged views used to end with a corrupted heap
+    code = """
+import numpy as np
+import iksolve as ik
+from iksolve.figures import arm7
+m = arm7()
+singular = 0
+for s in range(2500):
+    q = m.random_configuration(seed=s)
+    goal = ik.Pose("flange", m.fk(q)["flange"])
+    q0 = np.clip(q + 3.0 * np.sign(np.sin(s + np.arange(7))), m.lower, m.upper)  # at limits
+    r = ik.solve(m, goal, q0=q0, method="inverse", frozen=["link2"], restarts=1,
+                 max_iterations=10)
+    assert m.within_limits(r.q) and np.isfinite(r.q).all()
+    singular += r.singular
+print(singular)
+"""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=600)
+    assert result.returncode == 0, result.stderr
+    assert int(result.stdout) > 0  # the singular case was met, and answered
+    target = ARM.fk(ARM.random_configuration(seed=100))["flange"]  # the report's case
+    answer = ik.solve(ARM, [ik.Pose("flange", target)], method="inverse", frozen=["link2"])
+    assert answer.success and answer.singular  # the inverse on the six free columns

@@ -424,7 +424,7 @@ def _solve_in(
             cost = 0.5 * dot(e, e)
             damping_sq = fparams[F_DAMPING] ** 2
             drive, action, keep = started(drive, fparams, iparams, cost,
-                                   converged(errors, goal_flt, tol, angle_tol))
+                                          converged(errors, goal_flt, tol, angle_tol))
         else:
             _goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
                            goal_flt, rows, jac_s, scratch, scratch2)
@@ -500,8 +500,8 @@ def _solve_in(
                     pool[i] = pool[state + i]
                 cost = t_cost
             drive, action, keep = stepped(drive, fparams, iparams, cost,
-                                   converged(errors, goal_flt, tol, angle_tol), accept, pushing,
-                                   stuck)
+                                          converged(errors, goal_flt, tol, angle_tol), accept,
+                                          pushing, stuck)
         if hist_len < history.shape[0]:
             history[hist_len, 0] = cost
             history[hist_len, 1], history[hist_len, 2] = max_errors(errors)

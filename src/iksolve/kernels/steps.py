@@ -52,26 +52,61 @@ def rmatvec_into(jac: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
             out[j] += jac[i, j] * yi
 
 
-@njit(cache=True)
-def svd_solve(jac: np.ndarray, e: np.ndarray, cut: float) -> np.ndarray:
-    """Pseudo-inverse step sum over s_i > cut * s_max of (u_i . e / s_i) v_i."""
-    u, s, vt = np.linalg.svd(jac, full_matrices=False)
-    out = np.zeros(jac.shape[1])
+@njit(cache=True, inline="always")
+def _finite_matrix(jac: np.ndarray) -> bool:
+    """True when no entry of jac (m, n) is NaN or infinite (LAPACK's SVD raises on them)."""
+    for i in range(jac.shape[0]):
+        for j in range(jac.shape[1]):
+            if not np.isfinite(jac[i, j]):
+                return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _pinv_into(u: np.ndarray, s: np.ndarray, vt: np.ndarray, e: np.ndarray, cut: float,
+               out: np.ndarray) -> None:
+    """The pseudo-inverse step into out (n,) from J's thin SVD, directions below cut ignored."""
+    out[:] = 0.0
     if s.shape[0] == 0 or s[0] <= 0.0:
-        return out
+        return
     for i in range(s.shape[0]):
         if s[i] > cut * s[0]:
             out += dot(u[:, i], e) / s[i] * vt[i]
+
+
+@njit(cache=True)
+def svd_solve(jac: np.ndarray, e: np.ndarray, cut: float) -> np.ndarray:
+    """Pseudo-inverse step sum over s_i > cut * s_max of (u_i . e / s_i) v_i.
+
+    A J with a non-finite entry gives a NaN step (the solve loop never takes one): nothing
+    here may raise, as the loop's views of its buffers cannot unwind an exception.
+    """
+    out = np.empty(jac.shape[1])
+    if not _finite_matrix(jac):
+        out[:] = np.nan
+        return out
+    u, s, vt = np.linalg.svd(jac, full_matrices=False)
+    _pinv_into(u, s, vt, e, cut, out)
     return out
 
 
 @njit(cache=True)
 def inverse_step(jac: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, bool]:
-    """J^-1 e for a square J; when J is singular, the pseudo-inverse step and True."""
-    u, s, vt = np.linalg.svd(jac)
-    if s.shape[0] == 0 or s[-1] <= _SINGULAR * max(s[0], 1e-300):
-        return svd_solve(jac, e, _SINGULAR), True
-    return np.linalg.solve(jac, e), False
+    """J^-1 e for J (m, n) square on its free columns; True when J is singular.
+
+    Frozen and limit-locked DOFs leave zero columns, so J is m x n with m free ones, and its
+    inverse on those is the pseudo-inverse of J. Singular: fewer than m singular values
+    above `_SINGULAR` times the largest; the step then is the pseudo-inverse's, which
+    ignores the others. Never raises (see `svd_solve`): a non-finite J gives a NaN step.
+    """
+    out = np.empty(jac.shape[1])
+    if not _finite_matrix(jac):
+        out[:] = np.nan
+        return out, True
+    u, s, vt = np.linalg.svd(jac, full_matrices=False)
+    _pinv_into(u, s, vt, e, _SINGULAR, out)
+    m = jac.shape[0]
+    return out, m == 0 or m > s.shape[0] or s[m - 1] <= _SINGULAR * max(s[0], 1e-300)
 
 
 @njit(cache=True)
@@ -403,6 +438,8 @@ def sdls_step(jac: np.ndarray, e: np.ndarray, blocks: np.ndarray, gamma_max: flo
         gamma_max: largest joint change per step [rad], pi/4 in the paper.
     """
     m, n = jac.shape
+    if not _finite_matrix(jac):  # (a NaN step, not an exception: see `svd_solve`)
+        return np.full(n, np.nan)
     u, s, vt = np.linalg.svd(jac, full_matrices=False)
     rho = np.zeros((blocks.shape[0] - 1, n))  # |J_block,j|
     for b in range(blocks.shape[0] - 1):

@@ -232,7 +232,6 @@ def finish(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q: np.ndarr
                   time=elapsed, goal_errors=state.errors)
 
 
-
 def require(model: Model, goal_int: np.ndarray, kinds: tuple[int, ...], method: str,
             names: str) -> None:
     """InputError unless every goal kind is in `kinds` and the model has no custom joint."""
