@@ -36,24 +36,8 @@ from .layout import (
     POSITION,
     DriverState,
 )
-from .rotation import nearest_angle, rotvec_from_matrix
+from .rotation import best_rotation, nearest_angle, rotvec_from_matrix
 from .solve import max_errors
-
-_KABSCH_BIAS = 1e-10  # fraction of the pairs' scale added toward the identity (shortest arc)
-
-
-@njit(cache=True)
-def best_rotation(corr: np.ndarray) -> np.ndarray:
-    """The rotation (3, 3) minimising ``sum w |R a - b|^2`` for pairs with ``corr = sum w a b^T``.
-
-    Weighted Kabsch by SVD; a tiny pull toward the identity picks the smallest such rotation
-    when the pairs leave it undetermined (one pair, or parallel vectors): the shortest arc.
-    """
-    bias = _KABSCH_BIAS * np.sqrt(np.sum(corr * corr))
-    u, _, vt = np.linalg.svd(np.ascontiguousarray(corr.T) + bias * np.eye(3))
-    if np.linalg.det(u @ vt) < 0.0:
-        u[:, 2] = -u[:, 2]
-    return u @ vt
 
 
 @njit(cache=True)

@@ -1,7 +1,9 @@
 """Scalar rotation math, compiled: quaternions (w, x, y, z), rotation vectors, 3x3 matrices.
 
 These are the single implementation of rotation conversions; `iksolve.geometry` wraps them
-with input checks and batching.
+with input checks and batching. Also the pieces the coordinate-step families share: the
+best in-limit angle of a hinge (`in_limit_angle`, `nearest_angle`) and the best-fit
+rotation of vector pairs (`best_rotation`).
 """
 
 from __future__ import annotations
@@ -209,3 +211,20 @@ def nearest_angle(current: float, wanted: float, lower: float, upper: float) -> 
     if not np.isnan(inside):
         return inside
     return lower if np.cos(lower - wanted) >= np.cos(upper - wanted) else upper
+
+
+_KABSCH_BIAS = 1e-10  # fraction of the pairs' scale added toward the identity (shortest arc)
+
+
+@njit(cache=True)
+def best_rotation(corr: np.ndarray) -> np.ndarray:
+    """The rotation (3, 3) minimising ``sum w |R a - b|^2`` for pairs with ``corr = sum w a b^T``.
+
+    Weighted Kabsch by SVD; a tiny pull toward the identity picks the smallest such rotation
+    when the pairs leave it undetermined (one pair, or parallel vectors): the shortest arc.
+    """
+    bias = _KABSCH_BIAS * np.sqrt(np.sum(corr * corr))
+    u, _, vt = np.linalg.svd(np.ascontiguousarray(corr.T) + bias * np.eye(3))
+    if np.linalg.det(u @ vt) < 0.0:
+        u[:, 2] = -u[:, 2]
+    return u @ vt

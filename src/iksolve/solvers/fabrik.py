@@ -34,8 +34,8 @@ import numpy as np
 
 from ..goals import POSITION
 from ..joints import TRANSLATION
-from ..kernels.ccd import best_rotation
 from ..kernels.layout import G_TARGET, G_WEIGHT
+from ..kernels.rotation import best_rotation
 from ..model import Model
 from .analytic import has_full_rotation, turn_joint
 from .attempts import State, evaluate, require, run_attempts, stepwise

@@ -13,9 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..joints import QUATERNION
-from ..kernels.ccd import best_rotation
 from ..kernels.layout import G_FRAME, G_POINT
-from ..kernels.rotation import nearest_angle, rotvec_from_matrix
+from ..kernels.rotation import best_rotation, nearest_angle, rotvec_from_matrix
 from ..model import Model
 from .attempts import State
 
