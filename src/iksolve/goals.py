@@ -156,7 +156,7 @@ class Goal:
         encoded = self._encoded
         if encoded is not None and encoded[0] is model:
             return encoded[1], self._rows
-        # by frame names: a new goal on known frames skips the lookups (1.3 -> 0.9 us)
+        # by frame names: a new goal on known frames skips the name-to-index lookups
         names = (self.kind, self.effector, self.other)
         named = type(self.effector) is str and (self.other is None or type(self.other) is str)
         ints = model._goal_ints.get(names) if named else None

@@ -67,9 +67,8 @@ class Options:
             "bone_length" multiplies it by `Model.bone_length_stiffness`, so joints that
             swing a long lever move less and distal ones take a larger share; or an (nv,)
             array of positive values. None: "joints" for dls, lm, pinv, inverse and cg
-            (fewer iterations on every figure measured: Panda dls 10.8 -> 10.5, a 50-DOF
-            chain's tip pose 8.6 -> 5.6), "bone_length" for the others (sdls and transpose
-            converge worse without it).
+            (they take fewer iterations so on every figure measured, most on long chains),
+            "bone_length" for the others (sdls and transpose converge worse without it).
         pole: (3,) world point the knee (elbow) of an ``analytic`` two-bone solve points
             toward (the swivel); None: keep the current plane of the limb.
     """
