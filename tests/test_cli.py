@@ -142,9 +142,10 @@ def test_batch_bad_targets_exit_2(tmp_path, capsys):
     assert main(["batch", "arm7", "-e", "flange", str(targets), "-o", str(out)]) == 2
     assert "(N, 3) or (N, 4, 4)" in capsys.readouterr().err
     assert not out.exists()
-    assert main(["batch", "arm7", "-e", "flange", str(tmp_path / "missing.npy"), "-o",
-                 str(out)]) == 2
-    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    missing = tmp_path / "missing.npy"
+    assert main(["batch", "arm7", "-e", "flange", str(missing), "-o", str(out)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert len(error.splitlines()) == 1 and f"no such file: {missing}" in error
 
 
 def test_compare_table_and_plot(tmp_path, capsys):

@@ -649,3 +649,38 @@ print(singular)
     target = ARM.fk(ARM.random_configuration(seed=100))["flange"]  # the report's case
     answer = ik.solve(ARM, [ik.Pose("flange", target)], method="inverse", frozen=["link2"])
     assert answer.success and answer.singular  # the inverse on the six free columns
+
+
+@pytest.mark.parametrize("method", ["dls", "lm", "ccd", "fabrik"])
+def test_max_total_iterations_caps_the_whole_call(method):
+    far = [ik.Position("flange", (3.0, 0.0, 0.5))]  # out of reach: every restart would run
+    capped = ik.solve(ARM, far, method=method, max_iterations=5, max_total_iterations=12)
+    assert capped.iterations == 12 and not capped.success  # restarts ran until the cap
+    assert len(capped.history) == capped.iterations + capped.restarts + 1
+    uncapped = ik.solve(ARM, far, method=method, max_iterations=5, restarts=10)
+    assert uncapped.iterations > 12  # the cap, not the stopping rules, ended the first
+    with pytest.raises(ik.InputError, match="max_total_iterations"):
+        ik.solve(ARM, far, max_total_iterations=0)
+
+
+def test_time_limit_bounds_separate_chains_together(shared_data):
+    wasp = ik.load(shared_data / "skel" / "wasp.skel")
+    far = [ik.Position(f, (50.0, 50.0, 50.0)) for f in wasp.joint_names
+           if f.startswith("knee")][:4]  # out of reach: each chain alone would use its limit
+    start = time.perf_counter()
+    result = ik.solve(wasp, far, base="root", separate=True, time_limit=0.02,
+                      restarts=10**6, max_iterations=50)
+    took = time.perf_counter() - start
+    assert result.status == "time_limit" and not result.success
+    assert took < 0.06 and result.time <= took  # one limit for all chains, not one each
+
+
+def test_frozen_takes_one_name_and_the_errors_name_what_they_mean():
+    goal = ik.Pose("flange", ARM.fk(ARM.random_configuration(3))["flange"])
+    one = ik.solve(ARM, goal, frozen="link1")
+    listed = ik.solve(ARM, goal, frozen=["link1"])
+    assert np.array_equal(one.q, listed.q) and one.q[0] == ARM.rest_pose()[0]
+    with pytest.raises(ik.InputError, match="pixel_tolerance needs camera"):
+        ik.solve(ARM, goal, pixel_tolerance=2.0)
+    with pytest.raises(ik.InputError, match="not an ancestor of the tip 'link2'"):
+        ik.solve(ARM, ik.Position("link2", (0.1, 0.0, 0.3)), base="link5")

@@ -134,6 +134,8 @@ def _load_targets(path: Path) -> np.ndarray:
     """The (N, 3) or (N, 4, 4) array of a .npy file (shape checked by solve_batch)."""
     try:
         targets = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise InputError(f"no such file: {path}") from None
     except ValueError:
         raise InputError(f"{path}: not a .npy file of numbers (numpy.save format)") from None
     if not isinstance(targets, np.ndarray) or not np.issubdtype(targets.dtype, np.number):

@@ -666,7 +666,8 @@ class Model:
             if base is not None:
                 b = self.frame_index(base, "base")
                 if b not in chain:
-                    raise InputError(f"base {self.joint_names[b]!r} is not an ancestor of the tip")
+                    raise InputError(f"base {self.joint_names[b]!r} is not an ancestor of the tip "
+                                     f"{self.joint_names[chain[0]]!r}")
                 chain = chain[:chain.index(b)]
             keep = np.zeros(len(self.nodes), dtype=bool)
             keep[chain] = True

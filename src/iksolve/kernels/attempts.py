@@ -11,8 +11,8 @@ just reported is the best of the solve so far (the family keeps it). It owns eve
   it; a step lm refused raises its damping instead, and a family that can make no step at
   all ends the attempt there itself, `end_attempt`), at a plateau (its best cost has not
   fallen by `PLATEAU_DROP` within ``plateau_steps`` steps, `PLATEAU_STEPS_PUSHING` while a
-  DOF pushes against a limit), after ``max_iterations`` steps, or at the time limit, which
-  ends the solve;
+  DOF pushes against a limit), after ``max_iterations`` steps, or at the time limit; the
+  time limit and ``max_total_iterations`` (steps over all attempts) end the solve;
 - the best state is the one within tolerance, else the one of lowest cost (`better`);
 - the solve's status is its best attempt's, or time_limit when time ran out first, and
   converged exactly when the answer is within tolerance (`final_status`).
@@ -41,6 +41,7 @@ from .layout import (
     G_TOLERANCE,
     G_WEIGHT,
     I_MAX_ITER,
+    I_MAX_TOTAL,
     I_METHOD,
     I_PLATEAU,
     I_RESTARTS,
@@ -134,7 +135,9 @@ def end_attempt(d: DriverState, fparams: np.ndarray, iparams: np.ndarray,
     best_status = status if d.best_attempt == d.attempt else d.best_status
     out_of_time = status == TIME_LIMIT or (
         status != CONVERGED and monotonic_seconds() - d.t_start > fparams[F_TIME])
-    more = status != CONVERGED and not out_of_time and d.attempt < iparams[I_RESTARTS]
+    budget = iparams[I_MAX_TOTAL]
+    more = (status != CONVERGED and not out_of_time and d.attempt < iparams[I_RESTARTS]
+            and (budget <= 0 or d.total < budget))
     return DriverState(d.attempt + 1 if more else d.attempt, d.steps, d.total, d.stall,
                        d.since_best, status, best_status, d.best_done, d.best_attempt,
                        out_of_time, d.t_start, d.cost, d.attempt_best,
@@ -190,7 +193,7 @@ def stepped(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: floa
         d, answer = end_attempt(d, fparams, iparams, CONVERGED)
     elif stuck or stall >= iparams[I_STALL] or 0 < plateau <= since_best:
         d, answer = end_attempt(d, fparams, iparams, LOCAL_MINIMUM)
-    elif d.steps >= iparams[I_MAX_ITER]:
+    elif d.steps >= iparams[I_MAX_ITER] or 0 < iparams[I_MAX_TOTAL] <= d.total:
         d, answer = end_attempt(d, fparams, iparams, MAX_ITERATIONS)
     elif _out_of_time(d, fparams):
         d, answer = end_attempt(d, fparams, iparams, TIME_LIMIT)

@@ -118,9 +118,10 @@ INT_PARAMS = (
     ("stall_iterations", 1),  # steps without progress before a local minimum
     ("cg_iterations", 1),  # CG iterations per step
     ("plateau_steps", 1),  # steps without a PLATEAU_DROP fall of the best cost (0: off)
+    ("max_total_iterations", 1),  # steps over all attempts of one solve (0: no cap)
 )
 _INTS = _starts(INT_PARAMS)
-I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG, I_PLATEAU = (
+I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG, I_PLATEAU, I_MAX_TOTAL = (
     _INTS[name] for name, _ in INT_PARAMS)
 
 # ----------------------------------------------------------------- answers

@@ -23,6 +23,9 @@ class Options:
         max_iterations: steps per attempt; None: 30 for the fast-converging compiled methods
             (dls, lm, pinv, inverse, cg: short attempts and more restarts beat long ones),
             50 for the others (sdls, transpose, ccd, fabrik, lbfgsb, analytic).
+        max_total_iterations: the most steps of one solve, over all its attempts: no restart
+            starts once they are used (None: no cap beyond ``max_iterations`` per attempt
+            and ``restarts``). `Result.iterations` counts the same steps.
         time_limit: wall-time budget of the whole solve [s] (None: unlimited).
         restarts: restarts after a failed attempt. Every method starts them from stored
             random configurations (`Model.restart_seeds`), those whose frames lie nearest
@@ -76,6 +79,7 @@ class Options:
     tolerance: float = 1e-4
     angle_tolerance: float = 1e-3
     max_iterations: int | None = None
+    max_total_iterations: int | None = None
     time_limit: float | None = None
     restarts: int | None = None
     seed: int = 0
@@ -102,6 +106,8 @@ class Options:
         unknown = sorted(set(options) - names)
         if unknown:
             raise InputError(f"unknown solve option(s) {unknown}; known: {sorted(names)}")
+        if "pixel_tolerance" in options and options.get("camera") is None:
+            raise InputError("pixel_tolerance needs camera= (the screen it is measured on)")
         out = cls(**options)  # type: ignore[arg-type]
         if out.max_iterations is None:
             out = replace(out, max_iterations=30 if method in _FAST_METHODS else 50)
@@ -144,8 +150,9 @@ class Options:
         for name in ("max_iterations", "restarts", "seed", "stall_iterations",
                      "plateau_steps"):
             _integer(name, getattr(self, name), minimum=1 if name == "max_iterations" else 0)
-        if self.cg_iterations is not None:
-            _integer("cg_iterations", self.cg_iterations, minimum=1)
+        for name in ("cg_iterations", "max_total_iterations"):
+            if getattr(self, name) is not None:
+                _integer(name, getattr(self, name), minimum=1)
 
 
 def _positive(name: str, value: object, allow_zero: bool = False) -> None:
@@ -181,7 +188,8 @@ def kernel_parameters(model: Model, options: Options, method: str) -> tuple[np.n
         "restarts": options.restarts, "seed": options.seed,
         "stall_iterations": options.stall_iterations,
         "cg_iterations": options.cg_iterations or model.dof_count,
-        "plateau_steps": options.plateau_steps}).astype(np.int64)
+        "plateau_steps": options.plateau_steps,
+        "max_total_iterations": options.max_total_iterations or 0}).astype(np.int64)
     return fparams, iparams
 
 

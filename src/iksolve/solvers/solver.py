@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterable, Sequence
+from time import perf_counter
 
 import numpy as np
 
@@ -56,11 +57,11 @@ class Solver:
         model: the figure.
         method: one of `METHOD_NAMES`.
         active: optional (nv,) bool mask of DOFs the solves may move.
-        frozen: frame names whose joints stay fixed.
+        frozen: frame names whose joints stay fixed (one name may be given alone).
         base: only DOFs between `base` and each goal's effector move (a chain per goal).
         separate: with `base`, solve each goal alone on its own chain, in the order given,
-            each from the previous answer; errors, success and status are measured on all
-            goals together at the final q.
+            each from the previous answer (`time_limit` bounds them all); errors, success
+            and status are measured on all goals together at the final q.
         **options: see `Options`.
 
     Attributes:
@@ -93,7 +94,7 @@ class Solver:
             model.frame_index(base, "base")
         self.model, self.method, self.options = model, method, opts
         self._active = None if active is None else _mask(model, active)
-        self._frozen = tuple(frozen)
+        self._frozen = _names(frozen)
         self._base, self._separate = base, separate
         self._stiffness = stiffness_of(model, opts.stiffness)
         self.scale = None if base is not None else _scale(model, self._active, self._frozen,
@@ -143,7 +144,7 @@ class Solver:
             _screen_tolerances(goal_int, goal_flt, opts.camera, opts.pixel_tolerance)
         if self._separate:
             return self._solve_chains(goal_int, goal_flt, start)
-        return self._with_fallback(goal_int, goal_flt, start, self._scale_for(goal_int))
+        return self._with_fallback(goal_int, goal_flt, start, self._scale_for(goal_int), opts)
 
     def solve_batch(self, effector: str, targets: np.ndarray, q0: np.ndarray | None = None,
                     trajectory: bool = False, point: Sequence[float] | None = None
@@ -180,9 +181,8 @@ class Solver:
         return solve_planned(self.model, goal_int, goal_flt, q0, plan)
 
     def _with_fallback(self, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
-                       scale: np.ndarray) -> Result:
+                       scale: np.ndarray, opts: Options) -> Result:
         """The method; if it fails and a fallback is set, that from the first one's best q."""
-        opts = self.options
         result = self._run(goal_int, goal_flt, q0, self.method, opts, scale)
         if result.success or opts.fallback is None or result.status == "time_limit":
             return result
@@ -200,23 +200,39 @@ class Solver:
 
     def _solve_chains(self, goal_int: np.ndarray, goal_flt: np.ndarray,
                       q0: np.ndarray) -> Result:
-        """Each goal on its own chain base -> effector, one after another; errors over all."""
+        """Each goal on its own chain base -> effector, one after another; errors over all.
+
+        The time limit bounds the whole call: each chain gets what the ones before it left,
+        and once it is spent the remaining goals are not tried.
+        """
         model, opts = self.model, self.options
+        start = perf_counter()
         q = q0
-        iterations, elapsed, histories, last = 0, 0.0, [], None
+        iterations, histories, last = 0, [], None
         for g in range(goal_int.shape[0]):
+            chain_opts = opts
+            if opts.time_limit is not None:
+                left = max(opts.time_limit - (perf_counter() - start), 0.0)
+                chain_opts = dataclasses.replace(opts, time_limit=left)
             last = self._with_fallback(goal_int[g:g + 1], goal_flt[g:g + 1], q,
-                                       self._scale_for(goal_int[g:g + 1]))
-            q, iterations, elapsed = last.q, iterations + last.iterations, elapsed + last.time
+                                       self._scale_for(goal_int[g:g + 1]), chain_opts)
+            q, iterations = last.q, iterations + last.iterations
             histories.append(last.history)
+            if last.status == "time_limit":
+                break
         errors = goal_errors(model, q, goal_int, goal_flt)
         success = within_tolerance(errors, goal_flt, opts)
         status = STATUSES[kernel_attempts.final_status(STATUSES.index(last.status), success)]
         return Result(q=q, success=success, status=status, iterations=iterations,
                       position_error=float(max(errors[:, 0].max(), 0.0)),
                       angle_error=float(max(errors[:, 1].max(), 0.0)),
-                      history=np.concatenate(histories), method=self.method, time=elapsed,
-                      goal_errors=errors)
+                      history=np.concatenate(histories), method=self.method,
+                      time=perf_counter() - start, goal_errors=errors)
+
+
+def _names(frozen: str | Iterable[str]) -> tuple[str, ...]:
+    """The `frozen` argument as a tuple of frame names (one name given alone is one name)."""
+    return (frozen,) if isinstance(frozen, str) else tuple(frozen)
 
 
 def _mask(model: Model, active: np.ndarray) -> np.ndarray:
@@ -270,7 +286,7 @@ def solver_for(model: Model, method: str, options: dict[str, object],
     Plain: numbers, strings, None, frame names in `frozen`, and a bool `active` mask
     (remembered by its bytes).
     """
-    frozen = tuple(frozen)
+    frozen = _names(frozen)
     plain = all(type(value) in _PLAIN_VALUES for value in options.values()) and all(
         type(name) is str for name in frozen)
     mask = None
