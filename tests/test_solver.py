@@ -153,3 +153,12 @@ def test_compiled_methods_refuse_custom_joints_when_made():
         with pytest.raises(ik.InputError, match="custom joints"):
             ik.Solver(model, method)
     assert ik.Solver(model, "lbfgsb").plan is None
+
+
+@pytest.mark.parametrize("method", ["ccd", "fabrik", "lbfgsb", "analytic"])
+@pytest.mark.parametrize(("option", "value"), [("max_step", 0.01), ("target_clamp", 0.01),
+                                               ("rest_weight", 0.05)])
+def test_families_refuse_the_step_options_they_would_ignore(method, option, value):
+    with pytest.raises(ik.InputError, match=f"method '{method}' does not take {option}="):
+        ik.Solver(ARM, method, **{option: value})
+    ik.Solver(ARM, "dls", **{option: value})  # the compiled loop's own options

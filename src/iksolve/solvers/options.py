@@ -37,7 +37,8 @@ class Options:
             instead of ~0.4), 20 for the others, whose attempts cost more.
         seed: seed of the restart configurations.
         max_step: largest change of a rotational DOF per step [rad]; translational DOFs get
-            ``max_step * model.characteristic_length``.
+            ``max_step * model.characteristic_length``. This, `target_clamp` and
+            `rest_weight` shape the Jacobian methods' steps; the other families refuse them.
         rest_weight: gain of the pull toward the rest pose in the goals' null space: the
             fraction of the way to rest each step tries to cover (0: off; 0.01-0.1 works,
             larger gains can keep the goal from converging).

@@ -43,6 +43,7 @@ from .result import Result
 _FAMILIES = {"ccd": solve_ccd, "fabrik": solve_fabrik, "analytic": solve_analytic,
              "lbfgsb": solve_lbfgsb}
 METHOD_NAMES = (*JACOBIAN_METHODS, *_FAMILIES)
+_STEP_OPTIONS = ("max_step", "target_clamp", "rest_weight")  # the compiled loop's alone
 
 
 class Solver:
@@ -85,6 +86,12 @@ class Solver:
             raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
         if method not in METHOD_NAMES:
             raise InputError(f"unknown method {method!r}; choose one of {METHOD_NAMES}")
+        if method not in JACOBIAN_METHODS:
+            for name in _STEP_OPTIONS:
+                if name in options:
+                    raise InputError(f"method {method!r} does not take {name}= (it shapes the "
+                                     "Jacobian methods' steps: "
+                                     f"{', '.join(JACOBIAN_METHODS)}); leave it out")
         opts = Options.from_kwargs(options, method)
         if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
             raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
