@@ -684,3 +684,12 @@ def test_frozen_takes_one_name_and_the_errors_name_what_they_mean():
         ik.solve(ARM, goal, pixel_tolerance=2.0)
     with pytest.raises(ik.InputError, match="not an ancestor of the tip 'link2'"):
         ik.solve(ARM, ik.Position("link2", (0.1, 0.0, 0.3)), base="link5")
+
+
+def test_separate_chains_that_share_joints_are_warned_of():
+    legs = two_legs(ik.Fixed())
+    goals = [ik.Position("knee_l", (-0.2, -0.4, 0.1)), ik.Position("foot_l", (-0.2, -0.8, 0.2))]
+    with pytest.warns(ik.IKWarning, match="share the joints hip_l"):
+        ik.solve(legs, goals, base="root", separate=True)
+    apart = [ik.Position("foot_l", (-0.2, -0.8, 0.2)), ik.Position("foot_r", (0.2, -0.8, 0.2))]
+    ik.solve(legs, apart, base="root", separate=True)  # disjoint legs: no warning (an error)

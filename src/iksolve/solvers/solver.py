@@ -10,13 +10,14 @@ options, so repeated calls skip the set-up too.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Iterable, Sequence
 from time import perf_counter
 
 import numpy as np
 
 from ..camera import Camera
-from ..errors import InputError
+from ..errors import IKWarning, InputError
 from ..goals import POSE, POSITION, Goal, encode_goals
 from ..kernels import attempts as kernel_attempts
 from ..kernels.layout import G_TARGET, G_TOLERANCE, STATUSES
@@ -214,6 +215,8 @@ class Solver:
         """
         model, opts = self.model, self.options
         start = perf_counter()
+        scales = [self._scale_for(goal_int[g:g + 1]) for g in range(goal_int.shape[0])]
+        _warn_of_shared_joints(model, scales)
         q = q0
         iterations, histories, last = 0, [], None
         for g in range(goal_int.shape[0]):
@@ -221,8 +224,8 @@ class Solver:
             if opts.time_limit is not None:
                 left = max(opts.time_limit - (perf_counter() - start), 0.0)
                 chain_opts = dataclasses.replace(opts, time_limit=left)
-            last = self._with_fallback(goal_int[g:g + 1], goal_flt[g:g + 1], q,
-                                       self._scale_for(goal_int[g:g + 1]), chain_opts)
+            last = self._with_fallback(goal_int[g:g + 1], goal_flt[g:g + 1], q, scales[g],
+                                       chain_opts)
             q, iterations = last.q, iterations + last.iterations
             histories.append(last.history)
             if last.status == "time_limit":
@@ -235,6 +238,17 @@ class Solver:
                       angle_error=float(max(errors[:, 1].max(), 0.0)),
                       history=np.concatenate(histories), method=self.method,
                       time=perf_counter() - start, goal_errors=errors)
+
+
+def _warn_of_shared_joints(model: Model, scales: list[np.ndarray]) -> None:
+    """An IKWarning naming the joints on more than one chain (later chains may undo earlier)."""
+    chains = np.array([scale > 0.0 for scale in scales])
+    shared = np.flatnonzero(chains.sum(axis=0) > 1)
+    if shared.size:
+        joints = dict.fromkeys(model.joint_names[j] for j in model._dof_owner[shared])
+        warnings.warn(f"separate=True: the chains share the joints {', '.join(joints)}; a "
+                      "later goal's chain may undo an earlier one's answer (solve them "
+                      "together, or choose another base)", IKWarning, stacklevel=4)
 
 
 def _names(frozen: str | Iterable[str]) -> tuple[str, ...]:
