@@ -20,7 +20,7 @@ from ..camera import Camera
 from ..errors import IKWarning, InputError
 from ..goals import POSE, POSITION, Goal, encode_goals
 from ..kernels import attempts as kernel_attempts
-from ..kernels.layout import G_TARGET, G_TOLERANCE, STATUSES
+from ..kernels.layout import G_FRAME, G_TARGET, G_TOLERANCE, STATUSES
 from ..model import Model
 from .analytic import solve_analytic
 from .batch import BatchResult, run_batch
@@ -81,8 +81,8 @@ class Solver:
     """
 
     def __init__(self, model: Model, method: str = "dls", *, active: np.ndarray | None = None,
-                 frozen: Iterable[str] = (), base: str | None = None, separate: bool = False,
-                 **options: object) -> None:
+                 frozen: str | Iterable[str] = (), base: str | None = None,
+                 separate: bool = False, **options: object) -> None:
         if not isinstance(model, Model):
             raise InputError(f"model must be an iksolve Model, got {type(model).__name__}")
         if method not in METHOD_NAMES:
@@ -176,7 +176,7 @@ class Solver:
         if self.scale is not None:
             return self.scale
         return _scale(self.model, self._active, self._frozen, self._base,
-                      [int(f) for f in goal_int[:, 1]], self._stiffness)
+                      [int(f) for f in goal_int[:, G_FRAME]], self._stiffness)
 
     def _run(self, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray, method: str,
              opts: Options, scale: np.ndarray) -> Result:
@@ -300,7 +300,7 @@ _SOLVERS_KEPT = 64  # remembered solvers per model
 
 
 def solver_for(model: Model, method: str, options: dict[str, object],
-               active: np.ndarray | None = None, frozen: Iterable[str] = (),
+               active: np.ndarray | None = None, frozen: str | Iterable[str] = (),
                base: str | None = None, separate: bool = False) -> Solver:
     """A `Solver` for these arguments: a remembered one when every value is plain.
 
@@ -339,7 +339,7 @@ def solve(
     q0: Sequence[float] | np.ndarray | None = None,
     method: str = "dls",
     active: np.ndarray | None = None,
-    frozen: Iterable[str] = (),
+    frozen: str | Iterable[str] = (),
     base: str | None = None,
     separate: bool = False,
     **options: object,
@@ -353,7 +353,7 @@ def solve(
             A q0 outside the limits is clamped to them with an `IKWarning`.
         method: one of `METHOD_NAMES`.
         active: optional (nv,) bool mask of DOFs the solve may move.
-        frozen: frame names whose joints stay fixed.
+        frozen: frame names whose joints stay fixed (one name may be given alone).
         base: only DOFs between `base` and each goal's effector move (a chain per goal).
         separate: with `base`, solve each goal alone on its own chain, in the order given,
             each from the previous answer (fast for independent limbs); the result's errors,
