@@ -71,6 +71,27 @@ def test_solve_unreachable_exits_1(capsys):
     assert out["position_error"] > 1.0
 
 
+def test_solve_takes_every_solve_option(arm, capsys):
+    target = _reachable_poses(arm, 1)[0][:3, 3]
+    common = ["solve", "arm7", "-e", "flange", "-t", *map(str, target), "--json"]
+    assert main([*common, "--frozen", "link1", "link7", "--max-step", "0.3", "--rest-weight",
+                 "0.02", "--stiffness", "bone_length", "--fallback", "lbfgsb"]) in (0, 1)
+    out = json.loads(capsys.readouterr().out)
+    assert out["q"][0] == arm.rest_pose()[0] and out["q"][6] == arm.rest_pose()[6]  # frozen
+    far = ["solve", "arm7", "-e", "flange", "-t", "3", "0", "0", "--json"]
+    assert main([*far, "--time-limit", "0.005", "--restarts", "100000"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "time_limit" and out["time"] < 0.05
+    assert main([*far, "--max-iterations", "4", "--max-total-iterations", "9"]) == 1
+    assert json.loads(capsys.readouterr().out)["iterations"] == 9
+    assert main([*common, "--base", "link3"]) in (0, 1)  # only link4 .. link7 move
+    moved = np.flatnonzero(np.array(json.loads(capsys.readouterr().out)["q"])
+                           != arm.rest_pose())
+    assert set(moved) <= {3, 4, 5, 6}
+    with pytest.raises(SystemExit):  # a batch has no fallback: argparse refuses the flag
+        main(["batch", "arm7", "-e", "flange", "t.npy", "-o", "o.npz", "--fallback", "lm"])
+
+
 def test_bad_effector_exits_2_with_one_line(capsys):
     assert main(["solve", "arm7", "-e", "no_such_frame", "-t", "0", "0", "0.5"]) == 2
     captured = capsys.readouterr()

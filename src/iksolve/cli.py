@@ -32,7 +32,9 @@ from .solvers.jacobian import METHODS as BATCH_METHODS
 EXIT_OK, EXIT_NOT_REACHED, EXIT_BAD_INPUT = 0, 1, 2
 BATCH_CHUNK = 256  # targets per solve_batch call; a progress bar shows above one chunk
 _SHOWN_DOFS = 12  # the human summary prints q for models up to this size
-_OPTION_FLAGS = ("tolerance", "angle_tolerance", "max_iterations", "restarts", "seed")
+_OPTION_FLAGS = ("tolerance", "angle_tolerance", "max_iterations", "max_total_iterations",
+                 "time_limit", "restarts", "seed", "max_step", "rest_weight", "stiffness",
+                 "fallback")
 
 
 def open_model(spec: str) -> Model:
@@ -49,7 +51,7 @@ def open_model(spec: str) -> Model:
 def _options(args: argparse.Namespace) -> dict[str, object]:
     """The solve options given on the command line (the others keep the library defaults)."""
     return {name: getattr(args, name) for name in _OPTION_FLAGS
-            if getattr(args, name) is not None}
+            if getattr(args, name, None) is not None}
 
 
 def _goal(args: argparse.Namespace) -> Goal:
@@ -91,7 +93,9 @@ def _print_summary(model: Model, result: Result) -> None:
 
 def _solve(args: argparse.Namespace) -> int:
     model = open_model(args.model)
-    result = timed_solve(model, [_goal(args)], args.method, **_options(args))
+    chains = {name: getattr(args, name) for name in ("base", "frozen")
+              if getattr(args, name) is not None}
+    result = timed_solve(model, [_goal(args)], args.method, **_options(args), **chains)
     (_print_json if args.json else _print_summary)(model, result)
     return EXIT_OK if result.success else EXIT_NOT_REACHED
 
@@ -258,12 +262,26 @@ def _add_goal(parser: argparse.ArgumentParser) -> None:
                              "R = Rz(Y) Ry(P) Rx(R)")
 
 
-def _add_options(parser: argparse.ArgumentParser) -> None:
+def _add_options(parser: argparse.ArgumentParser, batch: bool = False) -> None:
+    """The solve options as flags (`iksolve.solvers.Options`); a batch has no fallback."""
     parser.add_argument("--tolerance", type=float, help="position tolerance (model units)")
     parser.add_argument("--angle-tolerance", type=float, help="angle tolerance [rad]")
     parser.add_argument("--max-iterations", type=int, help="steps per attempt")
+    parser.add_argument("--max-total-iterations", type=int,
+                        help="steps of the whole solve, over all attempts")
+    parser.add_argument("--time-limit", type=float, metavar="SECONDS",
+                        help="wall-time budget of the solve" + (" (per target)" if batch else ""))
     parser.add_argument("--restarts", type=int, help="random restarts after a failed attempt")
     parser.add_argument("--seed", type=int, help="seed of the restarts")
+    parser.add_argument("--max-step", type=float,
+                        help="largest step of a rotational DOF [rad] (Jacobian methods)")
+    parser.add_argument("--rest-weight", type=float,
+                        help="pull toward the rest pose, 0-0.1 (Jacobian methods)")
+    parser.add_argument("--stiffness", choices=("joints", "bone_length"),
+                        help="column scaling of the Jacobian")
+    if not batch:
+        parser.add_argument("--fallback", choices=METHOD_NAMES,
+                            help="a second method when the first is stuck")
 
 
 def _add_info(commands: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
@@ -279,6 +297,9 @@ def _add_solve(commands: argparse._SubParsersAction, common: argparse.ArgumentPa
     _add_goal(solve_)
     solve_.add_argument("--method", default="dls", choices=METHOD_NAMES)
     _add_options(solve_)
+    solve_.add_argument("--base", help="only the DOFs between this frame and the effector move")
+    solve_.add_argument("--frozen", nargs="+", metavar="FRAME",
+                        help="frames whose joints stay fixed")
     solve_.add_argument("--json", action="store_true", help="print one JSON object")
     solve_.set_defaults(run=_solve)
 
@@ -297,7 +318,7 @@ def _add_batch(commands: argparse._SubParsersAction, common: argparse.ArgumentPa
     batch.add_argument("--trajectory", action="store_true",
                        help="solve in order, each target from the previous answer")
     batch.add_argument("--force", action="store_true", help="replace OUT if it exists")
-    _add_options(batch)
+    _add_options(batch, batch=True)
     batch.set_defaults(run=_batch)
 
 
