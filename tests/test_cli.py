@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import iksolve as ik
 from iksolve import plotting
 from iksolve.cli import main
 from iksolve.demo import pose_matrix, scenarios
-from iksolve.figures import builtin_model
+from iksolve.figures import builtin_model, humanoid
 from iksolve.solvers import METHOD_NAMES
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -90,6 +91,33 @@ def test_solve_takes_every_solve_option(arm, capsys):
     assert set(moved) <= {3, 4, 5, 6}
     with pytest.raises(SystemExit):  # a batch has no fallback: argparse refuses the flag
         main(["batch", "arm7", "-e", "flange", "t.npy", "-o", "o.npz", "--fallback", "lm"])
+
+
+def test_solve_several_goals_and_a_bvh_frame(shared_data, capsys):
+    human = humanoid()
+    fk = human.fk(human.rest_pose())
+    hands = [(name, fk[name][:3, 3] + (0.0, 0.05, 0.05)) for name in ("hand_l", "hand_r")]
+    args = ["solve", "humanoid", "--json"]
+    for name, target in hands:
+        args += ["-e", name, "-t", *map(str, target)]
+    assert main(args) == 0
+    q = np.array(json.loads(capsys.readouterr().out)["q"])
+    for name, target in hands:
+        assert np.linalg.norm(human.fk(q)[name][:3, 3] - target) <= 1e-4
+    assert main([*args, "--rpy", "0", "0", "0"]) == 2  # one --rpy for two goals
+    assert "--rpy" in capsys.readouterr().err
+    clip = shared_data / "bvh" / "cmu_12_01_walk.bvh"
+    model, motion = ik.load_bvh(clip)
+    toe = model.fk(motion.frames[40])["LeftToeBase"][:3, 3]
+    common = ["solve", str(clip), "-e", "LeftToeBase", "-t", *map(str, toe), "--json",
+              "--max-iterations", "1", "--restarts", "0"]
+    assert main([*common, "--frame", "40"]) == 0  # already there: the frame is the start
+    out = json.loads(capsys.readouterr().out)
+    assert out["iterations"] == 0 and np.allclose(out["q"], motion.frames[40])
+    assert main([*common, "--frame", str(motion.frame_count)]) == 2
+    assert "has frames 0 to" in capsys.readouterr().err
+    assert main(["solve", "arm7", "-e", "flange", "-t", "0.3", "0", "0.5", "--frame", "0"]) == 2
+    assert "--frame needs a .bvh model" in capsys.readouterr().err
 
 
 def test_bad_effector_exits_2_with_one_line(capsys):

@@ -24,7 +24,7 @@ from .demo import compare_methods, comparison_report, pose_matrix, run_demo, tim
 from .errors import IKError, InputError
 from .figures import builtin_model, builtin_names
 from .goals import Goal, Pose, Position
-from .io import load
+from .io import load, load_bvh
 from .model import Model
 from .solvers import METHOD_NAMES, BatchResult, Result, solve_batch
 from .solvers.jacobian import METHODS as BATCH_METHODS
@@ -54,11 +54,32 @@ def _options(args: argparse.Namespace) -> dict[str, object]:
             if getattr(args, name, None) is not None}
 
 
-def _goal(args: argparse.Namespace) -> Goal:
-    """A Position goal, or a Pose goal when ``--rpy`` is given."""
-    if args.rpy is None:
-        return Position(args.effector, args.target)
-    return Pose(args.effector, pose_matrix(args.target, args.rpy))
+def _goals(args: argparse.Namespace) -> list[Goal]:
+    """A goal per ``-e E -t X Y Z``: Position goals, or Pose goals with an ``--rpy`` each."""
+    effectors, targets, rpys = args.effector, args.target, args.rpy
+    if len(effectors) != len(targets):
+        raise InputError(f"{len(effectors)} effector(s) (-e) but {len(targets)} target(s) "
+                         "(-t): give one -t per -e")
+    if rpys is not None and len(rpys) != len(targets):
+        raise InputError(f"{len(rpys)} --rpy for {len(targets)} goal(s): give one per -e, "
+                         "or none")
+    if rpys is None:
+        return [Position(e, t) for e, t in zip(effectors, targets, strict=True)]
+    return [Pose(e, pose_matrix(t, rpy)) for e, t, rpy in zip(effectors, targets, rpys,
+                                                               strict=True)]
+
+
+def _start(model: Model, args: argparse.Namespace) -> np.ndarray | None:
+    """q0: the pose of ``--frame N`` of a .bvh model's clip, else None (the rest pose)."""
+    if args.frame is None:
+        return None
+    if Path(args.model).suffix.lower() != ".bvh":
+        raise InputError(f"--frame needs a .bvh model (its clip's frames), got {args.model!r}")
+    _, motion = load_bvh(args.model)
+    if not 0 <= args.frame < motion.frame_count:
+        raise InputError(f"--frame {args.frame}: {args.model} has frames 0 to "
+                         f"{motion.frame_count - 1}")
+    return motion.frames[args.frame]
 
 
 def _info(args: argparse.Namespace) -> int:
@@ -95,7 +116,8 @@ def _solve(args: argparse.Namespace) -> int:
     model = open_model(args.model)
     chains = {name: getattr(args, name) for name in ("base", "frozen")
               if getattr(args, name) is not None}
-    result = timed_solve(model, [_goal(args)], args.method, **_options(args), **chains)
+    result = timed_solve(model, _goals(args), args.method, q0=_start(model, args),
+                         **_options(args), **chains)
     (_print_json if args.json else _print_summary)(model, result)
     return EXIT_OK if result.success else EXIT_NOT_REACHED
 
@@ -213,12 +235,12 @@ def _compare(args: argparse.Namespace) -> int:
     if args.plot is not None and not plotting.available():
         raise InputError(f"--plot needs matplotlib: {plotting.INSTALL_HINT}")
     model = open_model(args.model)
-    goal = _goal(args)
-    results = compare_methods(model, [goal], **_options(args))
+    results = compare_methods(model, _goals(args), **_options(args))
     print(comparison_report(results))
     solved = {m: r for m, r in results.items() if isinstance(r, Result)}
     if args.plot is not None:
-        title = f"{model.name}: {args.effector} to {tuple(args.target)}"
+        title = f"{model.name}: " + ", ".join(f"{e} to {tuple(t)}" for e, t in
+                                               zip(args.effector, args.target, strict=True))
         plotting.plot_convergence({m: r.history for m, r in solved.items()}, Path(args.plot),
                                   title)
         print(f"wrote {args.plot}")
@@ -254,12 +276,13 @@ def _add_model(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_goal(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("-e", "--effector", required=True, help="the frame that should reach")
-    parser.add_argument("-t", "--target", required=True, nargs=3, type=float,
+    parser.add_argument("-e", "--effector", required=True, action="append",
+                        help="the frame that should reach (repeat -e/-t for more goals)")
+    parser.add_argument("-t", "--target", required=True, nargs=3, type=float, action="append",
                         metavar=("X", "Y", "Z"), help="world position (model units)")
-    parser.add_argument("--rpy", nargs=3, type=float, metavar=("R", "P", "Y"),
-                        help="also an orientation: URDF fixed-axis roll, pitch, yaw [rad], "
-                             "R = Rz(Y) Ry(P) Rx(R)")
+    parser.add_argument("--rpy", nargs=3, type=float, metavar=("R", "P", "Y"), action="append",
+                        help="also an orientation (one per goal): URDF fixed-axis roll, "
+                             "pitch, yaw [rad], R = Rz(Y) Ry(P) Rx(R)")
 
 
 def _add_options(parser: argparse.ArgumentParser, batch: bool = False) -> None:
@@ -300,6 +323,8 @@ def _add_solve(commands: argparse._SubParsersAction, common: argparse.ArgumentPa
     solve_.add_argument("--base", help="only the DOFs between this frame and the effector move")
     solve_.add_argument("--frozen", nargs="+", metavar="FRAME",
                         help="frames whose joints stay fixed")
+    solve_.add_argument("--frame", type=int, metavar="N",
+                        help="start from frame N of a .bvh model's clip (default: rest pose)")
     solve_.add_argument("--json", action="store_true", help="print one JSON object")
     solve_.set_defaults(run=_solve)
 
