@@ -667,6 +667,7 @@ def test_time_limit_bounds_separate_chains_together(shared_data):
     wasp = ik.load(shared_data / "skel" / "wasp.skel")
     far = [ik.Position(f, (50.0, 50.0, 50.0)) for f in wasp.joint_names
            if f.startswith("knee")][:4]  # out of reach: each chain alone would use its limit
+    ik.solve(wasp, far, base="root", separate=True, restarts=0, max_iterations=1)  # load code
     start = time.perf_counter()
     result = ik.solve(wasp, far, base="root", separate=True, time_limit=0.02,
                       restarts=10**6, max_iterations=50)

@@ -39,7 +39,8 @@ def test_solver_solve_equals_solve_for_every_method(method):
     if method == "inverse":  # a square system: a pose on a 6-DOF chain
         model = arm6()
         goals = _pose_goals(model, "tool", 1, 4)
-    options = {"tolerance": 1e-5, "time_limit": 5.0}
+    options = {"tolerance": 1e-5, "restarts": 2}  # (no time limit: the answers must not
+    # depend on the clock, and a first call may compile)
     solver = ik.Solver(model, method, **options)
     for q0 in (None, model.random_configuration(7)):
         _same(solver.solve(goals, q0), ik.solve(model, goals, q0, method, **options))

@@ -103,8 +103,8 @@ def lm_damping(damping_sq: float, cost: float, trial_cost: float) -> tuple[bool,
 @njit(cache=True, inline="always")
 def begin() -> DriverState:
     """The driver at the start of a solve: no attempt made yet, the clock started."""
-    return DriverState(0, 0, 0, 0, 0, MAX_ITERATIONS, MAX_ITERATIONS, False, -1, False,
-                       monotonic_seconds(), 0.0, 0.0, np.inf)
+    return DriverState(0, 0, 0, 0, 0, MAX_ITERATIONS, False, -1, False, monotonic_seconds(),
+                       0.0, 0.0, np.inf)
 
 
 @njit(cache=True, inline="always")
@@ -118,7 +118,7 @@ def _reported(d: DriverState, steps: int, total: int, stall: int, since_best: in
               cost: float, attempt_best: float, done: bool) -> tuple[DriverState, bool]:
     """The driver after a state was reported, and whether that state is now the best."""
     keep = d.best_attempt < 0 or better(done, cost, d.best_done, d.best_cost)
-    return DriverState(d.attempt, steps, total, stall, since_best, d.status, d.best_status,
+    return DriverState(d.attempt, steps, total, stall, since_best, d.best_status,
                        done if keep else d.best_done, d.attempt if keep else d.best_attempt,
                        d.out_of_time, d.t_start, cost, attempt_best,
                        cost if keep else d.best_cost), keep
@@ -139,9 +139,8 @@ def end_attempt(d: DriverState, fparams: np.ndarray, iparams: np.ndarray,
     more = (status != CONVERGED and not out_of_time and d.attempt < iparams[I_RESTARTS]
             and (budget <= 0 or d.total < budget))
     return DriverState(d.attempt + 1 if more else d.attempt, d.steps, d.total, d.stall,
-                       d.since_best, status, best_status, d.best_done, d.best_attempt,
-                       out_of_time, d.t_start, d.cost, d.attempt_best,
-                       d.best_cost), RESTART if more else STOP
+                       d.since_best, best_status, d.best_done, d.best_attempt, out_of_time,
+                       d.t_start, d.cost, d.attempt_best, d.best_cost), RESTART if more else STOP
 
 
 @njit(cache=True, inline="always")

@@ -150,7 +150,6 @@ class DriverState(NamedTuple):
     total: int  # steps of all attempts
     stall: int  # steps in a row without progress
     since_best: int  # steps since this attempt's best cost last fell by PLATEAU_DROP
-    status: int  # how the last attempt ended
     best_status: int  # how the attempt of the best state ended
     best_done: bool  # the best state is within tolerance
     best_attempt: int  # the attempt of the best state (-1: none yet)

@@ -108,10 +108,10 @@ class Solver:
         self.scale = None if base is not None else _scale(model, self._active, self._frozen,
                                                            None, (), self._stiffness)
         self.plan: Plan | None = None
-        if method in JACOBIAN_METHODS:
+        if method in JACOBIAN_METHODS and self.scale is not None:
+            self.plan = make_plan(model, method, opts, self.scale)  # (checks custom joints)
+        elif method in JACOBIAN_METHODS:  # chains: the plans are made per goal set
             check_compiled(model, method)
-            if self.scale is not None:
-                self.plan = make_plan(model, method, opts, self.scale)
         # `plan` runs as it is: no fallback, no camera, no chains
         self._direct = self.plan is not None and self.plan.direct
         # one goal may go straight to the kernel: `_direct`, and `Plan.fast`
