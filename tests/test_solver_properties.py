@@ -187,3 +187,46 @@ def test_a_figure_with_nothing_to_move_answers_with_its_start():
         missed = ik.solve(model, [ik.Position("tip", (2, 0, 0))], method=method)
         assert reached.success and reached.iterations == 0
         assert not missed.success and missed.status == "local_minimum"
+
+
+LEGS = ik.ModelBuilder("legs")
+LEGS.add("root", ik.Translation3(lower=-1.0, upper=1.0))
+for _side, _x in (("l", -0.2), ("r", 0.2)):
+    LEGS.add(f"hip_{_side}", ik.Ball(lower=-1.5, upper=1.5), parent="root", offset=(_x, 0, 0))
+    LEGS.add(f"knee_{_side}", ik.Hinge((1, 0, 0), lower=0, upper=2.5), parent=f"hip_{_side}",
+             offset=(0, -0.45, 0))
+    LEGS.add(f"foot_{_side}", parent=f"knee_{_side}", offset=(0, -0.45, 0))
+LEGS = LEGS.build()
+STEP_OPTIONS = {"max_step": st.floats(0.01, 2.0), "target_clamp": st.floats(0.005, 1.0),
+                "rest_weight": st.floats(0.0, 0.2)}
+COMMON_OPTIONS = {"time_limit": st.floats(0.001, 0.05), "max_iterations": st.integers(1, 40),
+                  "max_total_iterations": st.integers(1, 200), "restarts": st.integers(0, 5),
+                  "tolerance": st.floats(1e-6, 1e-2), "seed": st.integers(0, 100)}
+
+
+@settings(deadline=None)  # (the profile's 60 examples; benchmarks/fuzz_options.py runs more)
+@given(st.sampled_from(("dls", "lm", "pinv", "cg", "sdls", "transpose", "ccd", "fabrik",
+                        "lbfgsb")), st.data())
+def test_every_option_combination_gives_an_input_error_or_an_honest_answer(method, data):
+    options = {}
+    for name, values in {**COMMON_OPTIONS, **STEP_OPTIONS}.items():
+        if data.draw(st.booleans(), label=f"use {name}"):
+            options[name] = data.draw(values, label=name)
+    chains = data.draw(st.sampled_from(({}, {"frozen": ["hip_r"]}, {"base": "root"},
+                                        {"base": "root", "separate": True})), label="chains")
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**31), label="goals"))
+    reach = LEGS.fk(LEGS.random_configuration(rng))
+    goals = [ik.Position("foot_l", reach["foot_l"][:3, 3] + rng.normal(0, 0.3, 3)),
+             ik.Position("foot_r", reach["foot_r"][:3, 3])]
+    try:
+        start = time.perf_counter()
+        result = ik.solve(LEGS, goals, method=method, **options, **chains)
+        took = time.perf_counter() - start
+    except ik.InputError as error:  # refused step options name option and method
+        assert method in ("ccd", "fabrik", "lbfgsb") and "does not take" in str(error)
+        return
+    _check(LEGS, result, options.get("tolerance", 1e-4))
+    if "max_total_iterations" in options and not chains.get("separate"):
+        assert result.iterations <= options["max_total_iterations"]
+    if "time_limit" in options:  # held within a step and the set-up; the slack is for this
+        assert took < options["time_limit"] + 1.0  # VM's pauses (one of 0.3 s seen in 20,000)
