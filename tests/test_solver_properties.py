@@ -197,6 +197,10 @@ for _side, _x in (("l", -0.2), ("r", 0.2)):
              offset=(0, -0.45, 0))
     LEGS.add(f"foot_{_side}", parent=f"knee_{_side}", offset=(0, -0.45, 0))
 LEGS = LEGS.build()
+_EYE = np.eye(4)
+_EYE[:3, :3] = np.diag([1.0, -1.0, -1.0])  # looking down -z from 3 m above the figure
+_EYE[:3, 3] = (0.0, -0.5, 3.0)
+CAMERA = ik.Camera(_EYE, focal=800.0)
 STEP_OPTIONS = {"max_step": st.floats(0.01, 2.0), "target_clamp": st.floats(0.005, 1.0),
                 "rest_weight": st.floats(0.0, 0.2)}
 COMMON_OPTIONS = {"time_limit": st.floats(0.001, 0.05), "max_iterations": st.integers(1, 40),
@@ -214,6 +218,9 @@ def test_every_option_combination_gives_an_input_error_or_an_honest_answer(metho
             options[name] = data.draw(values, label=name)
     chains = data.draw(st.sampled_from(({}, {"frozen": ["hip_r"]}, {"base": "root"},
                                         {"base": "root", "separate": True})), label="chains")
+    if data.draw(st.booleans(), label="use camera"):  # position goals stop on the screen
+        options["camera"] = CAMERA
+        options["pixel_tolerance"] = data.draw(st.floats(0.5, 20.0), label="pixels")
     rng = np.random.default_rng(data.draw(st.integers(0, 2**31), label="goals"))
     reach = LEGS.fk(LEGS.random_configuration(rng))
     goals = [ik.Position("foot_l", reach["foot_l"][:3, 3] + rng.normal(0, 0.3, 3)),
@@ -225,7 +232,20 @@ def test_every_option_combination_gives_an_input_error_or_an_honest_answer(metho
     except ik.InputError as error:  # refused step options name option and method
         assert method in ("ccd", "fabrik", "lbfgsb") and "does not take" in str(error)
         return
-    _check(LEGS, result, options.get("tolerance", 1e-4))
+    if "camera" in options:  # the goals' tolerances are the pixels' world sizes
+        assert np.isfinite(result.q).all() and LEGS.within_limits(result.q)
+        assert (result.status == "converged") == result.success
+        fk, pixels = LEGS.fk(result.q), options["pixel_tolerance"]
+        errors = [np.linalg.norm(fk[g.effector][:3, 3] - g.target) for g in goals]
+        allowed = [CAMERA.world_tolerance(g.target, pixels) for g in goals]
+        assert result.success == all(e <= a for e, a in zip(errors, allowed, strict=True))
+        if result.success:  # then the screen error is within the pixels, to first order
+            second_order = 1.0 + 2.0 * pixels / CAMERA.focal  # (the error over the depth)
+            for g in goals:
+                seen = CAMERA.project(fk[g.effector][:3, 3]) - CAMERA.project(g.target)
+                assert np.linalg.norm(seen) <= pixels * second_order
+    else:
+        _check(LEGS, result, options.get("tolerance", 1e-4))
     if "max_total_iterations" in options and not chains.get("separate"):
         assert result.iterations <= options["max_total_iterations"]
     if "time_limit" in options:  # held within a step and the set-up; the slack is for this

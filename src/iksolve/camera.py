@@ -32,27 +32,33 @@ class Camera:
         self.pose = matrix
         self.focal = float(focal)
 
+    def _local(self, points: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Camera coordinates (*batch, 3) of world points (*batch, 3)."""
+        return (np.asarray(points, dtype=float) - self.pose[:3, 3]) @ self.pose[:3, :3]
+
     def depth(self, point: Sequence[float]) -> float:
         """Distance [model units] of a world point (3,) in front of the camera, along its axis."""
-        local = self.pose[:3, :3].T @ (np.asarray(point, dtype=float) - self.pose[:3, 3])
-        return float(local[2])
+        return float(self._local(point)[2])
 
     def project(self, points: np.ndarray) -> np.ndarray:
         """Pixel offsets (*batch, 2) from the image centre of world points (*batch, 3)."""
-        local = (np.asarray(points, dtype=float) - self.pose[:3, 3]) @ self.pose[:3, :3]
+        local = self._local(points)
         return self.focal * local[..., :2] / local[..., 2:3]
 
     def world_tolerance(self, point: Sequence[float], pixels: float) -> float:
         """World distance at `point` that projects to at most `pixels` on screen.
 
-        An error of this length across the view moves the image by `pixels`; along the view
-        it moves it less, so stopping at this tolerance keeps the screen error within
-        `pixels` (to first order).
+        Pixels u = f (x, y) / z of a point at camera coordinates (x, y, z) move by at most
+        ``(f / z) sqrt(1 + (x^2 + y^2) / z^2)`` per unit of motion (the largest singular
+        value of du/dp; off the axis a motion along the view moves the image too), so an
+        error of this length keeps the screen error within `pixels` to first order.
 
         Raises:
             InputError: the point is not in front of the camera.
         """
-        depth = self.depth(point)
+        local = self._local(point)
+        depth = float(local[2])
         if depth <= 0:
             raise InputError(f"goal target {np.asarray(point).tolist()} is behind the camera")
-        return pixels * depth / self.focal
+        spread = np.sqrt(1.0 + (local[0] ** 2 + local[1] ** 2) / depth ** 2)
+        return pixels * depth / (self.focal * spread)
