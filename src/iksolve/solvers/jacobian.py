@@ -79,17 +79,14 @@ class Plan:
     packed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
-def _pack(model_arrays: tuple[np.ndarray, ...], search: tuple[np.ndarray, ...],
+def _pack(model: Model, search: tuple[np.ndarray, ...],
           params: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, ...]:
     """The arguments of `iksolve.kernels.single.solve_packed` from the kernel's separate ones."""
-    names = ("joint_int", "origin", "prim_int", "prim_flt", "col_int", "col_mult", "scalar_q",
-             "scalar_v", "quat_q", "quat_v", "lower", "upper", "sample_lo", "sample_hi")
-    fields = dict(zip(names, (*model_arrays, *search[:2]), strict=True))
-    rest, scale, step_limit = search[4:]
-    plan_int, plan_flt = layout.pack_plan({**fields, "rest": rest, "scale": scale,
-                                           "step_limit": step_limit, "fparams": params[0],
-                                           "iparams": params[1]})
-    return plan_int, plan_flt, search[2], search[3]
+    sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit = search
+    plan_int, plan_flt = layout.pack_plan({
+        **model.arrays._asdict(), "sample_lo": sample_lo, "sample_hi": sample_hi, "rest": rest,
+        "scale": scale, "step_limit": step_limit, "fparams": params[0], "iparams": params[1]})
+    return plan_int, plan_flt, seed_q, seed_frames
 
 
 def check_compiled(model: Model, method: str) -> None:
@@ -113,7 +110,7 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     free = int(np.count_nonzero(scale))
     direct = options.fallback is None and options.camera is None
     return Plan(method, options, free, direct, direct and free > 0 and method != "inverse",
-                model_arrays, search, params, _pack(model_arrays, search, params))
+                model_arrays, search, params, _pack(model, search, params))
 
 
 def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
