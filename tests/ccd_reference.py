@@ -8,6 +8,7 @@ import numpy as np
 
 from iksolve.goals import ORIENTATION, POSE, POSITION
 from iksolve.joints import TRANSLATION
+from iksolve.kernels.ccd import PATTERN_FACTORS
 from iksolve.solvers.attempts import evaluate
 from iksolve.solvers.units import (
     correlation,
@@ -47,4 +48,15 @@ def reference_sweep(model, goal_int, goal_flt, scale, state):
             trial = evaluate(model, q, goal_int, goal_flt)
             if trial.cost <= state.cost:
                 state = trial
+    return state
+
+
+def reference_pattern_move(model, goal_int, goal_flt, before, state):
+    """Hooke & Jeeves's pattern move after a sweep from q `before` to `state`, or `state`."""
+    move = model.difference(state.q, before)
+    for factor in PATTERN_FACTORS:
+        trial = evaluate(model, model.clamp(model.integrate(state.q, factor * move)), goal_int,
+                         goal_flt)
+        if trial.cost < state.cost:
+            return trial
     return state

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import iksolve as ik
-from ccd_reference import reference_sweep
+from ccd_reference import reference_pattern_move, reference_sweep
 from iksolve.figures import arm7
 from iksolve.goals import encode_goals
 from iksolve.kernels import ccd as kernel_ccd
@@ -231,8 +231,9 @@ def test_a_compiled_ccd_attempt_follows_the_driver_as_a_python_loop_does(model, 
     for goal_int, goal_flt, _, sweep, q in ccd_problems(model, effectors, pose):
         start = evaluate(model, q, goal_int, goal_flt)
         for options in rules:
-            python = stepwise(lambda state, deadline, sweep=sweep: one_sweep(sweep, state),
-                              options)
+            python = stepwise(lambda state, deadline, sweep=sweep, goals=(goal_int, goal_flt):
+                              reference_pattern_move(model, *goals, state.q,
+                                                     one_sweep(sweep, state)), options)
             expected = _attempt_under_a_driver(python, model, options, start)
             got = _attempt_under_a_driver(sweep.attempt, model, options, start)
             statuses.add(got[1])

@@ -32,9 +32,9 @@ from .solvers.jacobian import METHODS as BATCH_METHODS
 EXIT_OK, EXIT_NOT_REACHED, EXIT_BAD_INPUT = 0, 1, 2
 BATCH_CHUNK = 256  # targets per solve_batch call; a progress bar shows above one chunk
 _SHOWN_DOFS = 12  # the human summary prints q for models up to this size
-_OPTION_FLAGS = ("tolerance", "angle_tolerance", "max_iterations", "max_total_iterations",
-                 "time_limit", "restarts", "seed", "max_step", "rest_weight", "stiffness",
-                 "fallback")
+_OPTION_FLAGS = ("tolerance", "angle_tolerance", "max_iterations", "max_attempt_iterations",
+                 "max_total_iterations", "time_limit", "restarts", "seed", "max_step",
+                 "rest_weight", "stiffness", "fallback")
 
 
 def open_model(spec: str) -> Model:
@@ -289,7 +289,10 @@ def _add_options(parser: argparse.ArgumentParser, batch: bool = False) -> None:
     """The solve options as flags (`iksolve.solvers.Options`); a batch has no fallback."""
     parser.add_argument("--tolerance", type=float, help="position tolerance (model units)")
     parser.add_argument("--angle-tolerance", type=float, help="angle tolerance [rad]")
-    parser.add_argument("--max-iterations", type=int, help="steps per attempt")
+    parser.add_argument("--max-iterations", type=int,
+                        help="steps per attempt (a hard cap unless --max-attempt-iterations)")
+    parser.add_argument("--max-attempt-iterations", type=int,
+                        help="most steps of an attempt still closing in past --max-iterations")
     parser.add_argument("--max-total-iterations", type=int,
                         help="steps of the whole solve, over all attempts")
     parser.add_argument("--time-limit", type=float, metavar="SECONDS",

@@ -11,7 +11,9 @@ just reported is the best of the solve so far (the family keeps it). It owns eve
   it; a step lm refused raises its damping instead, and a family that can make no step at
   all ends the attempt there itself, `end_attempt`), at a plateau (its best cost has not
   fallen by `PLATEAU_DROP` within ``plateau_steps`` steps, `PLATEAU_STEPS_PUSHING` while a
-  DOF pushes against a limit), after ``max_iterations`` steps, or at the time limit; the
+  DOF pushes against a limit), after ``max_iterations`` steps unless it is still closing in
+  (its best cost fell by `PLATEAU_DROP` within the last `CLOSING_STEPS` steps: then it goes
+  on, up to ``max_attempt_iterations``), or at the time limit; the
   time limit and ``max_total_iterations`` (steps over all attempts) end the solve;
 - the best state is the one within tolerance, else the one of lowest cost (`better`);
 - the solve's status is its best attempt's, or time_limit when time ran out first, and
@@ -40,6 +42,7 @@ from .layout import (
     G_TARGET,
     G_TOLERANCE,
     G_WEIGHT,
+    I_MAX_ATTEMPT,
     I_MAX_ITER,
     I_MAX_TOTAL,
     I_METHOD,
@@ -59,6 +62,7 @@ from .layout import (
 STEP, RESTART, STOP = 0, 1, 2  # the driver's answers
 PLATEAU_DROP = 0.1  # relative fall of an attempt's best cost that counts as getting closer
 PLATEAU_STEPS_PUSHING = 2
+CLOSING_STEPS = 10  # an attempt whose best cost fell by PLATEAU_DROP this recently is closing in
 LM_MIN_DAMPING_SQ = 1e-12
 LM_MAX_DAMPING_SQ = 1e10  # lm's damping^2 above this: no step can lower the cost any more
 
@@ -192,7 +196,9 @@ def stepped(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: floa
         d, answer = end_attempt(d, fparams, iparams, CONVERGED)
     elif stuck or stall >= iparams[I_STALL] or 0 < plateau <= since_best:
         d, answer = end_attempt(d, fparams, iparams, LOCAL_MINIMUM)
-    elif d.steps >= iparams[I_MAX_ITER] or 0 < iparams[I_MAX_TOTAL] <= d.total:
+    elif ((d.steps >= iparams[I_MAX_ITER]
+           and (since_best >= CLOSING_STEPS or d.steps >= iparams[I_MAX_ATTEMPT]))
+          or 0 < iparams[I_MAX_TOTAL] <= d.total):
         d, answer = end_attempt(d, fparams, iparams, MAX_ITERATIONS)
     elif _out_of_time(d, fparams):
         d, answer = end_attempt(d, fparams, iparams, TIME_LIMIT)

@@ -112,17 +112,18 @@ _FLOATS = _starts(FLOAT_PARAMS)
 # iparams: integers of a compiled solve
 INT_PARAMS = (
     ("method", 1),  # a METHOD_CODES value
-    ("max_iterations", 1),  # steps per attempt
+    ("max_iterations", 1),  # steps per attempt while it is no longer closing in
     ("restarts", 1),  # attempts after the first
     ("seed", 1),  # of the random restarts drawn once the stored ones are used
     ("stall_iterations", 1),  # steps without progress before a local minimum
     ("cg_iterations", 1),  # CG iterations per step
     ("plateau_steps", 1),  # steps without a PLATEAU_DROP fall of the best cost (0: off)
     ("max_total_iterations", 1),  # steps over all attempts of one solve (0: no cap)
+    ("max_attempt_iterations", 1),  # steps per attempt, closing in or not
 )
 _INTS = _starts(INT_PARAMS)
-I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG, I_PLATEAU, I_MAX_TOTAL = (
-    _INTS[name] for name, _ in INT_PARAMS)
+(I_METHOD, I_MAX_ITER, I_RESTARTS, I_SEED, I_STALL, I_CG, I_PLATEAU, I_MAX_TOTAL,
+ I_MAX_ATTEMPT) = (_INTS[name] for name, _ in INT_PARAMS)
 
 # ----------------------------------------------------------------- answers
 CONVERGED, LOCAL_MINIMUM, MAX_ITERATIONS, TIME_LIMIT = 0, 1, 2, 3

@@ -29,6 +29,7 @@ from .attempts import (
 from .goals import evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
 from .layout import (
+    AIM,
     CG,
     DISTANCE,
     F_ANGLE_TOL,
@@ -40,6 +41,7 @@ from .layout import (
     F_TARGET_CLAMP,
     F_TOL,
     G_KIND,
+    G_TOLERANCE,
     G_WEIGHT,
     I_CG,
     I_METHOD,
@@ -54,6 +56,7 @@ from .layout import (
     N_SINGULAR,
     N_STATUS,
     N_SUCCESS,
+    ORIENTATION,
     PINV,
     POSE,
     POSITION,
@@ -61,6 +64,7 @@ from .layout import (
     TRANSPOSE,
 )
 from .steps import (
+    barzilai_borwein_step_into,
     cg_step_into,
     damped_step_into,
     dot,
@@ -68,7 +72,6 @@ from .steps import (
     null_space_pull,
     sdls_step,
     svd_solve,
-    transpose_step_into,
 )
 from .unmanaged import unmanaged, view_of
 
@@ -185,13 +188,40 @@ def _screw_targets(target: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarra
 
 
 @njit(cache=True, inline="always")
+def _weigh_turns(jac: np.ndarray, e: np.ndarray, goal_int: np.ndarray, goal_flt: np.ndarray,
+                 rows: np.ndarray, tol: float, angle_tol: float) -> None:
+    """Scale the angular rows of jac (m, nv) and e (m,) by tolerance / angle tolerance.
+
+    So a turn of one angle tolerance counts like an offset of one position tolerance (the
+    goal's own where it has one) in the cost a step descends: the Jacobian transpose's
+    linear convergence then closes both errors together (of 100 random arm7 pose goals,
+    the mean attempt took 310 steps instead of 560 and none failed instead of 4).
+    """
+    for g in range(goal_int.shape[0]):
+        kind = goal_int[g, G_KIND]
+        if kind == ORIENTATION or kind == AIM:
+            r0 = rows[g]
+        elif kind == POSE:
+            r0 = rows[g] + 3
+        else:
+            continue
+        own = goal_flt[g, G_TOLERANCE]
+        factor = (own if own >= 0.0 else tol) / angle_tol
+        for r in range(r0, r0 + 3):
+            e[r] *= factor
+            for v in range(jac.shape[1]):
+                jac[r, v] *= factor
+
+
+@njit(cache=True, inline="always")
 def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
           fparams: np.ndarray, iparams: np.ndarray, blocks: np.ndarray, gram: np.ndarray,
-          small: np.ndarray, work: np.ndarray, out: np.ndarray) -> bool:
+          small: np.ndarray, work: np.ndarray, memory: np.ndarray, out: np.ndarray) -> bool:
     """One method's step for the scaled Jacobian into out (nv,); True: J was singular.
 
     gram (k, k), small (k,) with k = min(m, nv) and work (2 m + 2 nv,) are scratch; the
-    SVD-based methods (inverse, pinv, sdls) allocate inside LAPACK anyway.
+    SVD-based methods (inverse, pinv, sdls) allocate inside LAPACK anyway. memory (3, nv)
+    is transpose's: J^T e (written), the last step and the last J^T e.
     """
     if method == INVERSE:
         step, flag = inverse_step(jac, e)
@@ -200,7 +230,8 @@ def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
     if method == PINV:
         out[:] = svd_solve(jac, e, fparams[F_PINV_CUT])
     elif method == TRANSPOSE:
-        transpose_step_into(jac, e, work[:jac.shape[0]], out)
+        barzilai_borwein_step_into(jac, e, memory[1], memory[2], memory[0], work[:jac.shape[0]],
+                                   out)
     elif method == SDLS:
         out[:] = sdls_step(jac, e, blocks, fparams[F_GAMMA])
     elif method == CG:
@@ -230,7 +261,7 @@ def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
     """Floats `solve` carves its buffers from; must match the `_take` calls there."""
     state = _state_size(nj, nc, m, ng)
     k = min(m, nv)
-    return (2 * state + m * nv + 12 * nv + 4 * nv + 2 * nq + m + k * k + k
+    return (2 * state + m * nv + 12 * nv + 7 * nv + 2 * nq + m + k * k + k
             + 2 * m + 2 * nv)
 
 
@@ -396,6 +427,8 @@ def _solve_in(
     step_s, at = _take(pool, at, (nv,))  # step in scaled coordinates
     to_rest, at = _take(pool, at, (nv,))
     z, at = _take(pool, at, (nv,))  # null-space pull toward rest
+    # transpose's memory for its step length: J^T e, the last step, the last J^T e
+    memory, at = _take(pool, at, (3, nv))
     k = min(m, nv)
     gram, at = _take(pool, at, (k, k))
     small, at = _take(pool, at, (k,))
@@ -423,6 +456,7 @@ def _solve_in(
             _evaluate(world, goal_int, goal_flt, rows, e, errors)
             cost = 0.5 * dot(e, e)
             damping_sq = fparams[F_DAMPING] ** 2
+            memory[1, :] = 0.0  # no last step: transpose's first step length is Buss's
             drive, action, keep = started(drive, fparams, iparams, cost,
                                           converged(errors, goal_flt, tol, angle_tol))
         else:
@@ -438,6 +472,8 @@ def _solve_in(
             _screw_targets(e_step, goal_int, goal_flt, rows)
             if clamping:
                 _clamp_residual(e_step, goal_int, goal_flt, rows, fparams[F_TARGET_CLAMP])
+            if method == TRANSPOSE:
+                _weigh_turns(jac_s, e_step, goal_int, goal_flt, rows, tol, angle_tol)
             for v in range(nv):
                 locked[v] = 0
             pushing = False  # a DOF pushed against its limit in this step
@@ -452,7 +488,7 @@ def _solve_in(
                 lam_sq = damping_sq if method == LM else min(damping_sq,
                                                              cost + 1e-6 * damping_sq)
                 flag = _step(method, jac_s, e_step, lam_sq, fparams, iparams, blocks, gram,
-                             small, work, step_s)
+                             small, work, memory, step_s)
                 singular = singular or flag
                 if fparams[F_REST] > 0.0:
                     for v in range(nv):
@@ -499,6 +535,10 @@ def _solve_in(
                 for i in range(state):  # world .. errors lie in pool[:state], the trial next
                     pool[i] = pool[state + i]
                 cost = t_cost
+            if method == TRANSPOSE:  # the step taken, in scaled coordinates, and its J^T e
+                for v in range(nv):
+                    memory[1, v] = dq[v] / scale[v] if accept and scale[v] > 0.0 else 0.0
+                    memory[2, v] = memory[0, v]
             drive, action, keep = stepped(drive, fparams, iparams, cost,
                                           converged(errors, goal_flt, tol, angle_tol), accept,
                                           pushing, stuck)

@@ -132,6 +132,34 @@ def transpose_step_into(jac: np.ndarray, e: np.ndarray, jg: np.ndarray,
         out[j] = alpha * out[j]
 
 
+@njit(cache=True)
+def barzilai_borwein_step_into(jac: np.ndarray, e: np.ndarray, last_step: np.ndarray,
+                               last_gradient: np.ndarray, gradient: np.ndarray,
+                               jg: np.ndarray, out: np.ndarray) -> None:
+    """Alpha J^T e into out (n,), alpha from the last step (Barzilai & Borwein's first).
+
+    alpha = |s|^2 / <s, y>, s (n,) the last step taken and y = last_gradient - J^T e the
+    change of J^T e since (the cost's gradient is -J^T e): a steepest-descent step whose
+    length copies the curvature along the last step, which converges in far fewer steps
+    than the optimal alpha of `transpose_step` on ill-conditioned J. Where <s, y> <= 0 (the
+    first step of an attempt, s = 0, or no curvature seen) alpha is that optimal one.
+    `gradient` (n,) gets J^T e; jg (m,) is a work buffer.
+    """
+    rmatvec_into(jac, e, gradient)
+    ss, sy = 0.0, 0.0
+    for j in range(gradient.shape[0]):
+        ss += last_step[j] * last_step[j]
+        sy += last_step[j] * (last_gradient[j] - gradient[j])
+    if sy > 0.0:
+        alpha = ss / sy
+    else:
+        matvec_into(jac, gradient, jg)
+        denom = dot(jg, jg)
+        alpha = dot(e, jg) / denom if denom > 1e-300 else 0.0
+    for j in range(out.shape[0]):
+        out[j] = alpha * gradient[j]
+
+
 @njit(cache=True, inline="always")
 def cholesky_solve_into(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
     """Solve a x = b for a symmetric positive definite a (k, k), writing x (k,) in place.

@@ -167,7 +167,8 @@ def stepwise(step: Callable[[State, float], State], options: Options) -> Attempt
 
 def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
                  options: Options, scale: np.ndarray, method: str,
-                 attempt: AttemptFunction) -> Result:
+                 attempt: AttemptFunction,
+                 reported: tuple[np.ndarray, np.ndarray] | None = None) -> Result:
     """Run `attempt` from q0, then from the driver's restarts, and keep the best answer.
 
     Args:
@@ -179,6 +180,8 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         scale: (nv,) column scale; DOFs with scale 0 keep their q0 values in restarts.
         method: the method name the `Result` carries.
         attempt: the family's attempt (`AttemptFunction`).
+        reported: the goals the `Result` measures its errors on, when the attempts descend
+            a reweighted copy of them (same tolerances); None: `goal_int`, `goal_flt`.
     """
     start = time.perf_counter()
     fparams, iparams = kernel_parameters(model, options, method)
@@ -208,6 +211,7 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         if kept is not None:
             best = kept
     status, _ = driver.outcome()
+    goal_int, goal_flt = reported or (goal_int, goal_flt)
     return finish(model, goal_int, goal_flt, best.q, options, method, status,
                   driver.state.total, history, driver.state.attempt,
                   time.perf_counter() - start)

@@ -14,7 +14,14 @@ joint toward the root. Each DOF takes its optimal value with every other DOF hel
 A DOF update that would raise the cost ``0.5*|e|^2`` is undone, so the cost never increases
 (orientation targets and mimic followers make the closed-form step approximate). Position
 pairs are weighted ``weight^2`` (exact for the position residual); each of the three frame
-axes of an orientation goal ``weight^2 / 2`` (their squared distance is ~2 angle^2).
+axes of an orientation goal ``weight^2 / 2`` (their squared distance is ~2 angle^2). After
+each sweep, Hooke & Jeeves's pattern move extrapolates the sweep's whole move when that
+lowers the cost (`iksolve.kernels.ccd`).
+
+The cost CCD descends weighs turns against offsets by the tolerances (`balanced_goals`): a
+turn of one angle tolerance counts like an offset of one position tolerance, as game
+engines weigh position and orientation per goal, so neither error stalls while the other
+closes.
 
 The sweeps and the attempts run compiled (`iksolve.kernels.ccd`), under the attempt driver
 (`iksolve.solvers.attempts`), which also draws the restarts.
@@ -28,7 +35,7 @@ from ..goals import ORIENTATION, POSE, POSITION
 from ..joints import TRANSLATION
 from ..kernels import ccd as kernel_ccd
 from ..kernels.goals import goal_rows
-from ..kernels.layout import G_KIND, I_MAX_ITER
+from ..kernels.layout import G_KIND, G_TOLERANCE, G_WEIGHT, I_MAX_ITER
 from ..kernels.single import HISTORY_CAP
 from ..model import Model
 from .attempts import Driver, State, require, run_attempts
@@ -85,6 +92,32 @@ class _Sweep:
         return answer, best_state, list(history[:rows])
 
 
+def balanced_goals(goal_int: np.ndarray, goal_flt: np.ndarray,
+                   options: Options) -> tuple[np.ndarray, np.ndarray]:
+    """The goals with every orientation part weighted by tolerance / angle tolerance.
+
+    A pose goal becomes a position goal and an orientation goal on the same rows (so its
+    two parts can be weighted apart); an orientation part's weight is multiplied by its
+    goal's position tolerance (its own, else `options.tolerance`) over
+    `options.angle_tolerance`. The tolerances and so success are those of the given goals.
+    """
+    ints, floats = [], []
+    for g in range(goal_int.shape[0]):
+        kind = goal_int[g, G_KIND]
+        if kind == POSE or kind == POSITION:
+            ints.append(goal_int[g].copy())
+            ints[-1][G_KIND] = POSITION
+            floats.append(goal_flt[g].copy())
+        if kind == POSE or kind == ORIENTATION:
+            own = goal_flt[g, G_TOLERANCE]
+            ints.append(goal_int[g].copy())
+            ints[-1][G_KIND] = ORIENTATION
+            floats.append(goal_flt[g].copy())
+            floats[-1][G_WEIGHT] *= (own if own >= 0.0 else options.tolerance) / (
+                options.angle_tolerance)
+    return np.array(ints), np.array(floats)
+
+
 def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
               options: Options, scale: np.ndarray) -> Result:
     """Cyclic coordinate descent for Position, Orientation and Pose goals on any tree.
@@ -112,5 +145,7 @@ def solve_ccd(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.n
     """
     require(model, goal_int, (POSITION, ORIENTATION, POSE), "ccd",
             "Position, Orientation and Pose")
-    sweep = _Sweep(model, goal_int, goal_flt, scale)
-    return run_attempts(model, goal_int, goal_flt, q0, options, scale, "ccd", sweep.attempt)
+    balanced_int, balanced_flt = balanced_goals(goal_int, goal_flt, options)
+    sweep = _Sweep(model, balanced_int, balanced_flt, scale)
+    return run_attempts(model, balanced_int, balanced_flt, q0, options, scale, "ccd",
+                        sweep.attempt, reported=(goal_int, goal_flt))

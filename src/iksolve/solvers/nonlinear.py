@@ -252,7 +252,8 @@ def _parameters(settings: _Settings) -> tuple[np.ndarray, np.ndarray]:
                           _UNUSED_FLOATS)
     iparams = layout.pack(layout.INT_PARAMS, {
         "method": layout.METHOD_CODES[settings.method],
-        "max_iterations": settings.max_iterations, "restarts": 0,
+        "max_iterations": settings.max_iterations,
+        "max_attempt_iterations": settings.max_iterations, "restarts": 0,
         "stall_iterations": settings.stall_iterations, "plateau_steps": 0}, _UNUSED_INTS)
     return fparams, iparams.astype(np.int64)
 

@@ -22,7 +22,12 @@ class Options:
         angle_tolerance: angle tolerance [rad].
         max_iterations: steps per attempt; None: 30 for the fast-converging compiled methods
             (dls, lm, pinv, inverse, cg: short attempts and more restarts beat long ones),
-            50 for the others (sdls, transpose, ccd, fabrik, lbfgsb, analytic).
+            300 for transpose (linear convergence), 50 for the others (sdls, ccd, fabrik,
+            lbfgsb, analytic). An attempt
+            that is still closing in at this count (its best cost fell by 10% within its
+            last 10 steps) goes on, up to `max_attempt_iterations`.
+        max_attempt_iterations: the most steps of one attempt, closing in or not; None:
+            ``max_iterations`` when that is given (a hard cap), else ten times the default.
         max_total_iterations: the most steps of one solve, over all its attempts: no restart
             starts once they are used (None: no cap beyond ``max_iterations`` per attempt
             and ``restarts``). `Result.iterations` counts the same steps.
@@ -48,7 +53,9 @@ class Options:
             damping fades near the goal; lm adapts lambda by step acceptance.
         min_progress: relative cost decrease below which a step counts as no progress.
         stall_iterations: steps without progress before stopping at a local minimum (a step
-            lm refuses does not count: it raises the damping, and a damping above 1e10 stops).
+            lm refuses does not count: it raises the damping, and a damping above 1e10
+            stops); None: 10 for transpose (its Barzilai-Borwein steps may raise the cost
+            for a few steps on the way down), 3 for the others.
         plateau_steps: the compiled methods also stop an attempt at a local minimum when its
             best cost has not fallen by 10% within this many steps (within 2 while a DOF
             pushes against a limit), so a restart comes sooner (the closest answer to an
@@ -70,9 +77,9 @@ class Options:
             joint says otherwise: the plain Jacobian, as most IK libraries use it);
             "bone_length" multiplies it by `Model.bone_length_stiffness`, so joints that
             swing a long lever move less and distal ones take a larger share; or an (nv,)
-            array of positive values. None: "joints" for dls, lm, pinv, inverse and cg
-            (they take fewer iterations so on every figure measured, most on long chains),
-            "bone_length" for the others (sdls and transpose converge worse without it).
+            array of positive values. None: "joints" for dls, lm, pinv, inverse, cg and
+            transpose (they take fewer iterations so on every figure measured, most on long
+            chains), "bone_length" for the others (sdls converges worse without it).
         pole: (3,) world point the knee (elbow) of an ``analytic`` two-bone solve points
             toward (the swivel); None: keep the current plane of the limb.
     """
@@ -80,6 +87,7 @@ class Options:
     tolerance: float = 1e-4
     angle_tolerance: float = 1e-3
     max_iterations: int | None = None
+    max_attempt_iterations: int | None = None
     max_total_iterations: int | None = None
     time_limit: float | None = None
     restarts: int | None = None
@@ -88,7 +96,7 @@ class Options:
     rest_weight: float = 0.0
     damping: float | None = None
     min_progress: float = 1e-6
-    stall_iterations: int = 3
+    stall_iterations: int | None = None
     plateau_steps: int | None = None
     pinv_cut: float = 1e-4
     sdls_gamma: float = np.pi / 4
@@ -111,13 +119,20 @@ class Options:
             raise InputError("pixel_tolerance needs camera= (the screen it is measured on)")
         out = cls(**options)  # type: ignore[arg-type]
         if out.max_iterations is None:
-            out = replace(out, max_iterations=30 if method in _FAST_METHODS else 50)
+            default = _DEFAULT_ITERATIONS.get(method, 50)
+            out = replace(out, max_iterations=default, max_attempt_iterations=(
+                out.max_attempt_iterations or _CLOSING_IN_FACTOR * default))
+        elif out.max_attempt_iterations is None:
+            out = replace(out, max_attempt_iterations=out.max_iterations)
         if out.restarts is None:
             out = replace(out, restarts=100 if method in _FAST_METHODS else 20)
+        if out.stall_iterations is None:
+            out = replace(out, stall_iterations=10 if method == "transpose" else 3)
         if out.plateau_steps is None:
             out = replace(out, plateau_steps=5 if method in _PLATEAU_METHODS else 0)
         if out.stiffness is None:
-            out = replace(out, stiffness="joints" if method in _FAST_METHODS else "bone_length")
+            out = replace(out, stiffness="joints" if method in _JOINT_STIFFNESS_METHODS
+                          else "bone_length")
         out.check()
         return out
 
@@ -151,9 +166,13 @@ class Options:
         for name in ("max_iterations", "restarts", "seed", "stall_iterations",
                      "plateau_steps"):
             _integer(name, getattr(self, name), minimum=1 if name == "max_iterations" else 0)
-        for name in ("cg_iterations", "max_total_iterations"):
+        for name in ("cg_iterations", "max_total_iterations", "max_attempt_iterations"):
             if getattr(self, name) is not None:
                 _integer(name, getattr(self, name), minimum=1)
+        if (self.max_attempt_iterations is not None and self.max_iterations is not None
+                and self.max_attempt_iterations < self.max_iterations):
+            raise InputError(f"max_attempt_iterations ({self.max_attempt_iterations}) must be "
+                             f">= max_iterations ({self.max_iterations})")
 
 
 def _positive(name: str, value: object, allow_zero: bool = False) -> None:
@@ -190,7 +209,8 @@ def kernel_parameters(model: Model, options: Options, method: str) -> tuple[np.n
         "stall_iterations": options.stall_iterations,
         "cg_iterations": options.cg_iterations or model.dof_count,
         "plateau_steps": options.plateau_steps,
-        "max_total_iterations": options.max_total_iterations or 0}).astype(np.int64)
+        "max_total_iterations": options.max_total_iterations or 0,
+        "max_attempt_iterations": options.max_attempt_iterations}).astype(np.int64)
     return fparams, iparams
 
 
@@ -207,5 +227,8 @@ def stiffness_of(model: Model, choice: str | np.ndarray) -> np.ndarray:
 
 
 _OPTION_NAMES = frozenset(f.name for f in fields(Options))
+_CLOSING_IN_FACTOR = 10  # the default attempt's hard cap over its default max_iterations
 _FAST_METHODS = frozenset(("dls", "lm", "pinv", "inverse", "cg"))
+_JOINT_STIFFNESS_METHODS = _FAST_METHODS | {"transpose"}
+_DEFAULT_ITERATIONS = {**{name: 30 for name in _FAST_METHODS}, "transpose": 300}
 _PLATEAU_METHODS = frozenset(("dls", "pinv", "inverse", "cg"))

@@ -128,7 +128,8 @@ def _attempt(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, options: 
     lo, hi = problem.bounds()
     minimize(problem.cost_and_gradient, np.zeros(problem.free.size), jac=True,
              method="L-BFGS-B", bounds=Bounds(lo, hi), callback=monitor,
-             options={"maxiter": options.max_iterations, "ftol": 0.0, "gtol": 1e-14})
+             options={"maxiter": options.max_attempt_iterations, "ftol": 0.0,
+                      "gtol": 1e-14})
     if monitor.answer == STEP:  # L-BFGS-B ended the search itself (no way down it sees)
         monitor.answer = driver.gave_up()
     return monitor.answer, monitor.kept, monitor.history
