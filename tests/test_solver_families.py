@@ -8,11 +8,11 @@ import pytest
 
 import iksolve as ik
 from ccd_reference import reference_sweep
-from iksolve.figures import arm7
+from iksolve.figures import arm7, humanoid
 from iksolve.goals import encode_goals
 from iksolve.kernels import ccd as kernel_ccd
 from iksolve.solvers import STATUSES
-from iksolve.solvers.analytic import _closest_solution, solve_analytic
+from iksolve.solvers.analytic import _SWIVELS, _closest_solution, solve_analytic
 from iksolve.solvers.attempts import Driver, State, evaluate, stepwise
 from iksolve.solvers.ccd import _Sweep, solve_ccd
 from iksolve.solvers.fabrik import solve_fabrik
@@ -23,6 +23,7 @@ from iksolve.solvers.solver import _scale
 from small_figures import two_legs
 
 ARM = arm7()
+HUMANOID = humanoid()
 SOLVERS = {"ccd": solve_ccd, "fabrik": solve_fabrik, "analytic": solve_analytic,
            "lbfgsb": solve_lbfgsb}
 
@@ -79,11 +80,11 @@ def slide_and_mimic_chain():
     return builder.build()
 
 
-def leg(hip=None, knee_limits=(0.0, 2.5), ankle=(0.0, -0.42, 0.03)):
+def leg(hip=None, knee_limits=(0.0, 2.5), ankle=(0.0, -0.42, 0.03), knee=None):
     builder = ik.ModelBuilder("leg")
     builder.add("pelvis")
     builder.add("hip", hip or ik.Ball(), parent="pelvis", offset=(0.1, 0, 0))
-    builder.add("knee", ik.Hinge((1, 0, 0), lower=knee_limits[0], upper=knee_limits[1]),
+    builder.add("knee", knee or ik.Hinge((1, 0, 0), lower=knee_limits[0], upper=knee_limits[1]),
                 parent="hip", offset=(0, -0.45, 0))
     builder.add("ankle", parent="knee", offset=ankle)
     return builder.build()
@@ -388,6 +389,88 @@ def test_analytic_unreachable_target_gets_a_straight_limb_toward_it():
     assert result.position_error == pytest.approx(np.linalg.norm(target - hip) - 0.87)
 
 
+# A .skel knee: a Ball with two axes locked by equal limits (at 0 or at other constants,
+# which tilt the free axis when they come before it in the product).
+LOCKED_KNEES = [
+    ik.Ball("xyz", lower=(0.0, 0.0, 0.0), upper=(2.5, 0.0, 0.0)),
+    ik.Ball("xyz", lower=(0.0, 0.3, -0.4), upper=(2.5, 0.3, -0.4)),
+    ik.Ball("xyz", lower=(0.5, -0.3, -1.0), upper=(0.5, -0.3, 1.5)),
+    ik.Ball("zxy", lower=(0.4, -2.0, 0.7), upper=(0.4, 0.5, 0.7), intrinsic=True),
+]
+
+
+@pytest.mark.parametrize("knee", LOCKED_KNEES)
+def test_analytic_turns_a_ball_with_two_locked_axes_as_a_hinge(knee):
+    model = leg(knee=knee)
+    rng = np.random.default_rng(6)
+    for goals in reachable(model, ["ankle"], 40, seed=3):
+        result = run("analytic", model, goals, q0=model.random_configuration(rng))
+        check_honest(model, goals, result, "analytic")
+        assert result.success and result.iterations == 1
+        assert result.position_error <= 1e-9
+        locked = np.flatnonzero(model.lower == model.upper)
+        np.testing.assert_array_equal(result.q[locked], model.lower[locked])
+
+
+def humanoid_goals(effector, base, count, seed, start):
+    """Goals by FK of random in-limit configurations of the built-in humanoid, each with a q0
+    that differs only on the limb base -> effector (its rest pose, or random)."""
+    chain = HUMANOID.active_dofs(tip=effector, base=base)
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q_goal = HUMANOID.random_configuration(rng)
+        q0 = q_goal.copy()
+        q0[chain] = (HUMANOID.rest_pose() if start == "rest"
+                     else HUMANOID.random_configuration(rng))[chain]
+        yield [ik.Position(effector, HUMANOID.fk(q_goal)[effector][:3, 3])], q0
+
+
+# Measured (seed 11, 100 goals): 100% for every limb and start.
+@pytest.mark.parametrize(("effector", "base"), [("ankle_l", "pelvis"), ("ankle_r", "pelvis"),
+                                                ("wrist_l", "chest"), ("wrist_r", "chest")])
+@pytest.mark.parametrize("start", ["rest", "random"])
+def test_analytic_reaches_humanoid_limb_goals(effector, base, start):
+    reached = 0
+    for goals, q0 in humanoid_goals(effector, base, 100, seed=11, start=start):
+        result = ik.solve(HUMANOID, goals, q0=q0, method="analytic", base=base)
+        check_honest(HUMANOID, goals, result, "analytic")
+        reached += result.success
+    assert reached >= 95
+
+
+def test_analytic_without_a_swivel_in_the_hip_limits_says_so_with_its_best():
+    # straight behind the hip at its height: the hip's x limit (0.5 rad) forbids it
+    fk = HUMANOID.fk(HUMANOID.rest_pose())
+    target = fk["hip_l"][:3, 3] + (0.0, 0.0, -0.6)
+    goals = [ik.Position("ankle_l", target)]
+    result = ik.solve(HUMANOID, goals, method="analytic", base="pelvis")
+    check_honest(HUMANOID, goals, result, "analytic")
+    assert not result.success and result.status == "local_minimum"
+    assert result.iterations == len(_SWIVELS)  # every swivel tried
+    assert result.position_error > 0.1
+    assert result.position_error == pytest.approx(result.history[1:, 1].min(), abs=1e-12)
+
+
+def test_analytic_counts_the_joints_that_move_the_effector_point():
+    # the ankle's own joint turns the ankle frame's origin about itself: not listed
+    with pytest.raises(ik.InputError, match=r"moved by 3 joint\(s\) \['knee_l', 'hip_l', "
+                                            r"'pelvis'\] \(base='pelvis' keeps"):
+        ik.solve(HUMANOID, [ik.Position("ankle_l", (0.1, 0.2, 0.0))], method="analytic")
+    # ... but it moves a point off its origin (the toe)
+    with pytest.raises(ik.InputError, match=r"moved by 3 joint\(s\) \['ankle_l', 'knee_l', "
+                                            r"'hip_l'\]"):
+        ik.solve(HUMANOID, [ik.Position("ankle_l", (0.1, 0.2, 0.0), point=(0, -0.06, 0.13))],
+                 method="analytic", base="pelvis")
+    # a joint locked by its limits moves nothing: the hand's, all three at [0, 0]
+    with pytest.raises(ik.InputError, match=r"moved by 1 joint\(s\) \['wrist_l'\]$"):
+        ik.solve(HUMANOID, [ik.Position("hand_l", (0.1, 0.2, 0.0), point=(0, -0.1, 0))],
+                 method="analytic", base="elbow_l")
+    # the knee as effector, a point on its shin: the knee is the hinge of the limb
+    goals = [ik.Position("knee_l", (0.1, 0.5, 0.1), point=(0, -0.2, 0))]
+    result = ik.solve(HUMANOID, goals, method="analytic", base="pelvis")
+    check_honest(HUMANOID, goals, result, "analytic")
+
+
 def test_closest_euler_solution_is_the_best_of_every_2pi_shift():
     def key(angles, current, lower, upper):  # the rule: least outside the limits, then move
         outside = np.maximum(lower - angles, 0.0) + np.maximum(angles - upper, 0.0)
@@ -429,6 +512,10 @@ def test_analytic_clamps_to_limits_and_says_so():
     (leg(), [ik.Position("ankle", (0, -1, 0))], np.array([1.0, 1.0, 1.0, 0.0]),
      r"moved by 1 joint"),
     (leg(ankle=(1.0, 0.0, 0.0)), [ik.Position("ankle", (0, -1, 0))], None, "knee axis"),
+    (leg(ik.Ball(lower=(-1, 0, -1), upper=(1, 0, 1))), [ik.Position("ankle", (0, -1, 0))],
+     None, r"upper joint 'hip' is a Ball with 2 movable DOF\(s\)"),
+    (leg(knee=ik.Ball(lower=(0, -1, 0), upper=(2, 1, 0))), [ik.Position("ankle", (0, -1, 0))],
+     None, r"lower joint 'knee' is a Ball with 2 movable DOF\(s\), not one rotation"),
 ])
 def test_analytic_rejects_what_is_not_a_two_bone_problem(model, goals, scale, match):
     with pytest.raises(ik.InputError, match=match):

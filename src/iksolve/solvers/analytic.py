@@ -1,19 +1,24 @@
 """The analytic two-bone limb (hip - knee - ankle), and turning a 3-DOF joint to a rotation.
 
 `solve_analytic` solves one Position goal on a limb moved by exactly two joints: an upper
-3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower `Hinge` (the
-"knee"). The knee angle comes from the law of cosines written for a general hinge (the
-effector and the hip may sit off the knee's plane): ``|E(theta) - H|^2 = c0 + c1*cos(theta -
-psi)`` is solved for the hip-target distance. The swivel is the plane of the current pose, or
-of the `pole` option (a world point the knee should point toward): the hip then turns the
-limb so that the effector lies on the hip-target line while the knee stays in the plane
-through the hip, the current knee (or the pole) and the target, on that side. Where the
-target is out of reach the limb points straight at it (or folds fully when it is too close).
-Exact in one step (to rounding) when the answer is within the limits. Where the hip's limits
-break it, the limb is turned about the hip-target line (the swivel, which keeps the effector
-on the target) by 10, -10, 20, ... 180 degrees until an answer is within them; when none is,
-the best is clamped and reported (success False). A target the knee cannot bring into reach
-stops the search at the first swivel that is as close as the knee allows.
+3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower hinge (the "knee":
+a `Hinge`, or any joint with one rotation that can move, such as a ``.skel`` knee, a `Ball`
+with two axes locked by equal limits, which turns about its free axis as the locked angles
+place it). Joints that cannot move the effector point do not count: those with no free DOF
+or only locked ones, and the effector frame's own rotational joint when the point is its
+origin (it turns the point about itself). The knee angle comes from the law of cosines
+written for a general hinge (the effector and the hip may sit off the knee's plane):
+``|E(theta) - H|^2 = c0 + c1*cos(theta - psi)`` is solved for the hip-target distance. The
+swivel is the plane of the current pose, or of the `pole` option (a world point the knee
+should point toward): the hip then turns the limb so that the effector lies on the
+hip-target line while the knee stays in the plane through the hip, the current knee (or the
+pole) and the target, on that side. Where the target is out of reach the limb points
+straight at it (or folds fully when it is too close). Exact in one step (to rounding) when
+the answer is within the limits. Where the hip's limits break it, the limb is turned about
+the hip-target line (the swivel, which keeps the effector on the target) by 10, -10, 20,
+... 180 degrees until an answer is within them; when none is, the best is clamped and
+reported (success False). A target the knee cannot bring into reach stops the search at the
+first swivel that is as close as the knee allows.
 """
 
 from __future__ import annotations
@@ -27,14 +32,14 @@ from .. import joints as jt
 from ..errors import InputError
 from ..geometry import align_axis_angle
 from ..goals import POSITION
-from ..joints import QUATERNION
-from ..kernels.layout import G_TARGET, G_TOLERANCE
+from ..joints import QUATERNION, ROTATION
+from ..kernels.layout import G_FRAME, G_TARGET, G_TOLERANCE
 from ..kernels.rotation import axis_angle_matrix, in_limit_angle
 from ..model import Model
 from .attempts import State, better, evaluate, finish
 from .options import Options
 from .result import Result
-from .units import joint_units, turn_quaternion, world_points
+from .units import Unit, joint_units, turn_quaternion, world_points
 
 _TWO_PI = 2.0 * np.pi
 # Turns of the limb about the hip-target line tried, nearest the wanted plane first, when
@@ -162,38 +167,83 @@ def joint_turner(model: Model, state: State, node: int,
 
 
 # ----------------------------------------------------------------- the two-bone limb
-def _limb(model: Model, goal_int: np.ndarray, scale: np.ndarray) -> tuple[int, int]:
-    """(hip, knee) frame indices of a two-bone problem.
+def _movable_units(model: Model, node: int, scale: np.ndarray) -> list[Unit]:
+    """The units of a frame's joint that can move: free, and apart limits where scalar.
+
+    Free: scale > 0. A scalar unit whose limits are equal (a ``.skel`` axis locked at
+    ``[0, 0]``) cannot move.
+    """
+    return [u for u in joint_units(model, node, scale)
+            if u.kind == QUATERNION or model.lower[u.coord] < model.upper[u.coord]]
+
+
+def _moving_joints(model: Model, state: State, frame: int, point: np.ndarray,
+                   scale: np.ndarray) -> list[int]:
+    """Frames, from `frame` up to the root, whose joints can move the world `point` (3,).
+
+    A joint with no movable unit does not, nor does a rotational joint below every moving
+    one whose pivot is at the point (an effector frame's own joint turns its origin about
+    itself).
+    """
+    near = _DEGENERATE * max(model.characteristic_length, float(np.abs(point).max()))
+    moving: list[int] = []
+    for j in model.ancestors(frame):
+        units = _movable_units(model, j, scale)
+        if not units:
+            continue
+        if not moving and all(u.kind in (ROTATION, QUATERNION)
+                              and np.abs(state.col_point[u.column] - point).max() <= near
+                              for u in units):
+            continue
+        moving.append(j)
+    return moving
+
+
+def _limb(model: Model, state: State, goal_int: np.ndarray, goal_flt: np.ndarray,
+          scale: np.ndarray) -> tuple[int, Unit]:
+    """(hip frame, knee unit) of a two-bone problem at `state`.
 
     Raises:
-        InputError: not exactly one Position goal, or not moved by exactly a free 3-DOF
-            rotational joint (Ball/Spherical) above a free Hinge, nothing else.
+        InputError: not exactly one Position goal, or the effector not moved by exactly a
+            3-DOF rotational joint (Ball/Spherical, all 3 DOFs movable) above a hinge (one
+            rotation movable), nothing else.
     """
     need = ("method 'analytic' needs a two-bone limb: one Position goal whose effector is "
-            "moved by exactly two joints with free DOFs, an upper Ball or Spherical joint "
-            "(all 3 DOFs free) and a lower Hinge; freeze other joints or use base=")
+            "moved by exactly two joints, an upper Ball or Spherical joint (all 3 DOFs "
+            "movable) and a lower hinge (a Hinge, or a joint with one rotation movable and "
+            "the rest frozen or locked by equal limits); freeze other joints or use base=")
     if goal_int.shape[0] != 1 or goal_int[0, 0] != POSITION:
         raise InputError(f"{need}; got {goal_int.shape[0]} goal(s) of kinds "
                          f"{goal_int[:, 0].tolist()} (Position is {POSITION})")
-    chain = model.ancestors(int(goal_int[0, 1]))
-    free = set(model._dof_owner[scale > 0.0].tolist())  # joints owning a free DOF
-    moving = [j for j in chain if j in free]
+    moving = _moving_joints(model, state, int(goal_int[0, G_FRAME]),
+                            world_points(state, goal_int, goal_flt)[0], scale)
     names = [model.joint_names[j] for j in moving]
     if len(moving) != 2:
-        raise InputError(f"{need}; the effector is moved by {len(moving)} joint(s) {names}")
+        hint = f" (base={names[2]!r} keeps the two nearest it)" if len(moving) > 2 else ""
+        raise InputError(f"{need}; the effector is moved by {len(moving)} joint(s) "
+                         f"{names}{hint}")
     knee, hip = moving
-    if not has_full_rotation(model, hip, scale):
+    hip_units = _movable_units(model, hip, scale)
+    if not (has_full_rotation(model, hip, scale) and _dof_count(hip_units) == 3):
         raise InputError(f"{need}; upper joint {names[1]!r} is a "
                          f"{type(model.nodes[hip].joint).__name__} with "
-                         f"{int(np.count_nonzero(scale[model._dof_owner == hip]))} free DOF(s)")
-    if not isinstance(model.nodes[knee].joint, jt.Hinge):
+                         f"{_dof_count(hip_units)} movable DOF(s)")
+    knee_units = _movable_units(model, knee, scale)
+    if len(knee_units) != 1 or knee_units[0].kind != ROTATION:
         raise InputError(f"{need}; lower joint {names[0]!r} is a "
-                         f"{type(model.nodes[knee].joint).__name__}")
+                         f"{type(model.nodes[knee].joint).__name__} with "
+                         f"{_dof_count(knee_units)} movable DOF(s), not one rotation")
+    chain = model.ancestors(int(goal_int[0, G_FRAME]))
     followers = [model.joint_names[j] for j in chain[:chain.index(hip)]
                  if isinstance(model.nodes[j].joint, jt.Mimic)]
     if followers:
         raise InputError(f"{need}; mimic joints {followers} also move the limb")
-    return hip, knee
+    return hip, knee_units[0]
+
+
+def _dof_count(units: list[Unit]) -> int:
+    """How many DOFs the units hold."""
+    return sum(len(u.dofs) for u in units)
 
 
 def _knee_terms(state: State, knee_column: int, hip: np.ndarray,
@@ -279,8 +329,8 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     (limit-violating) or unreachable answer reports success False.
 
     Args:
-        model: the figure; the effector must be moved by a free Ball/Spherical "hip" above a
-            free Hinge "knee" and no other free joint (use `scale` to freeze the rest).
+        model: the figure; the effector must be moved by a Ball/Spherical "hip" above a
+            hinge "knee" and no other joint (use `scale` to freeze the rest).
         goal_int: (1, 3) one encoded Position goal (`iksolve.goals.encode_goals`).
         goal_flt: (1, GOAL_FLOATS) its floats.
         q0: (nq,) start, within limits: its knee position sets the swivel plane.
@@ -294,10 +344,10 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
         InputError: the goal or model is not a two-bone problem (the message says why), or
             the knee cannot change the hip-effector distance (effector on the knee axis).
     """
-    hip, knee = _limb(model, goal_int, scale)
     start = time.perf_counter()
     state0 = evaluate(model, q0, goal_int, goal_flt)
-    unit = joint_units(model, knee, scale)[0]
+    hip, unit = _limb(model, state0, goal_int, goal_flt, scale)
+    knee = unit.node
     hip_point = state0.world[hip, :3, 3].copy()
     target = goal_flt[0, G_TARGET:G_TARGET + 3]
     terms = _knee_terms(state0, unit.column, hip_point, world_points(state0, goal_int,
