@@ -453,13 +453,17 @@ def test_analytic_without_a_swivel_in_the_hip_limits_says_so_with_its_best():
 
 
 def test_analytic_counts_the_joints_that_move_the_effector_point():
-    # the ankle's own joint turns the ankle frame's origin about itself: not listed
-    with pytest.raises(ik.InputError, match=r"moved by 3 joint\(s\) \['knee_l', 'hip_l', "
-                                            r"'pelvis'\] \(base='pelvis' keeps"):
-        ik.solve(HUMANOID, [ik.Position("ankle_l", (0.1, 0.2, 0.0))], method="analytic")
-    # ... but it moves a point off its origin (the toe)
+    # the ankle's own joint turns the ankle frame's origin about itself: not listed, so the
+    # limb is the knee and the hip, and the pelvis above them holds as base= would say
+    goals = [ik.Position("ankle_l", HUMANOID.fk(HUMANOID.random_configuration(4))["ankle_l"]
+                         [:3, 3])]
+    held = ik.solve(HUMANOID, goals, method="analytic")
+    np.testing.assert_array_equal(held.q, ik.solve(HUMANOID, goals, method="analytic",
+                                                   base="pelvis").q)
+    # ... but it moves a point off its origin (the toe): the ankle is then the lower joint
     with pytest.raises(ik.InputError, match=r"moved by 3 joint\(s\) \['ankle_l', 'knee_l', "
-                                            r"'hip_l'\]"):
+                                            r"'hip_l'\], of which the two nearest it make the "
+                                            r"limb; upper joint 'knee_l' is a Ball with 1"):
         ik.solve(HUMANOID, [ik.Position("ankle_l", (0.1, 0.2, 0.0), point=(0, -0.06, 0.13))],
                  method="analytic", base="pelvis")
     # a joint locked by its limits moves nothing: the hand's, all three at [0, 0]

@@ -1,7 +1,8 @@
 """The analytic two-bone limb (hip - knee - ankle), and turning a 3-DOF joint to a rotation.
 
-`solve_analytic` solves one Position goal on a limb moved by exactly two joints: an upper
-3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower hinge (the "knee":
+`solve_analytic` solves one Position goal on a limb: the two joints nearest the effector that
+can move it (those above hold, as in a game engine's two-bone IK; ``base=`` says so
+explicitly), an upper 3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower hinge (the "knee":
 a `Hinge`, or any joint with one rotation that can move, such as a ``.skel`` knee, a `Ball`
 with two axes locked by equal limits, which turns about its free axis as the locked angles
 place it). Joints that cannot move the effector point do not count: those with no free DOF
@@ -204,25 +205,26 @@ def _limb(model: Model, state: State, goal_int: np.ndarray, goal_flt: np.ndarray
     """(hip frame, knee unit) of a two-bone problem at `state`.
 
     Raises:
-        InputError: not exactly one Position goal, or the effector not moved by exactly a
-            3-DOF rotational joint (Ball/Spherical, all 3 DOFs movable) above a hinge (one
-            rotation movable), nothing else.
+        InputError: not exactly one Position goal, or the two joints nearest the effector
+            that move it are not a 3-DOF rotational joint (Ball/Spherical, all 3 DOFs
+            movable) above a hinge (one rotation movable).
     """
     need = ("method 'analytic' needs a two-bone limb: one Position goal whose effector is "
-            "moved by exactly two joints, an upper Ball or Spherical joint (all 3 DOFs "
+            "moved by two joints nearest it, an upper Ball or Spherical joint (all 3 DOFs "
             "movable) and a lower hinge (a Hinge, or a joint with one rotation movable and "
-            "the rest frozen or locked by equal limits); freeze other joints or use base=")
+            "the rest frozen or locked by equal limits)")
     if goal_int.shape[0] != 1 or goal_int[0, 0] != POSITION:
         raise InputError(f"{need}; got {goal_int.shape[0]} goal(s) of kinds "
                          f"{goal_int[:, 0].tolist()} (Position is {POSITION})")
     moving = _moving_joints(model, state, int(goal_int[0, G_FRAME]),
                             world_points(state, goal_int, goal_flt)[0], scale)
     names = [model.joint_names[j] for j in moving]
-    if len(moving) != 2:
-        hint = f" (base={names[2]!r} keeps the two nearest it)" if len(moving) > 2 else ""
-        raise InputError(f"{need}; the effector is moved by {len(moving)} joint(s) "
-                         f"{names}{hint}")
-    knee, hip = moving
+    moved = f"the effector is moved by {len(moving)} joint(s) {names}"
+    if len(moving) < 2:
+        raise InputError(f"{need}; {moved}")
+    knee, hip = moving[:2]  # the limb; the joints above the hip hold, as base= would say
+    if len(moving) > 2:
+        need = f"{need}; {moved}, of which the two nearest it make the limb"
     hip_units = _movable_units(model, hip, scale)
     if not (has_full_rotation(model, hip, scale) and _dof_count(hip_units) == 3):
         raise InputError(f"{need}; upper joint {names[1]!r} is a "
@@ -329,8 +331,8 @@ def solve_analytic(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0:
     (limit-violating) or unreachable answer reports success False.
 
     Args:
-        model: the figure; the effector must be moved by a Ball/Spherical "hip" above a
-            hinge "knee" and no other joint (use `scale` to freeze the rest).
+        model: the figure; the two joints nearest the effector that move it must be a
+            Ball/Spherical "hip" above a hinge "knee" (the joints above them hold).
         goal_int: (1, 3) one encoded Position goal (`iksolve.goals.encode_goals`).
         goal_flt: (1, GOAL_FLOATS) its floats.
         q0: (nq,) start, within limits: its knee position sets the swivel plane.
