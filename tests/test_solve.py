@@ -694,3 +694,35 @@ def test_separate_chains_that_share_joints_are_warned_of():
         ik.solve(legs, goals, base="root", separate=True)
     apart = [ik.Position("foot_l", (-0.2, -0.8, 0.2)), ik.Position("foot_r", (0.2, -0.8, 0.2))]
     ik.solve(legs, apart, base="root", separate=True)  # disjoint legs: no warning (an error)
+
+
+def test_an_attempt_still_closing_in_is_not_cut_at_its_iteration_count():
+    # a one-degree step clamp needs more steps than the default 30 for a goal 0.92 rad from
+    # rest: the first attempt goes on while its cost keeps falling, and the answer stays
+    # near rest (cut at 30, a restart from a stored random configuration ended 3-5 rad away)
+    rest = ARM.rest_pose()
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        turn = rng.normal(size=ARM.dof_count)
+        q_goal = ARM.clamp(rest + 0.92 * turn / np.linalg.norm(turn))
+        goal = [ik.Pose("flange", ARM.fk(q_goal)["flange"])]
+        result = ik.solve(ARM, goal, max_step=np.radians(1.0), target_clamp=0.01)
+        assert result.success and result.restarts == 0 and result.iterations > 30
+        assert np.linalg.norm(result.q - rest) < 1.0
+        # a max_iterations the caller gives is a hard cap on each attempt
+        capped = ik.solve(ARM, goal, max_step=np.radians(1.0), target_clamp=0.01,
+                          max_iterations=30, restarts=0)
+        assert capped.iterations == 30 and capped.status == "max_iterations"
+    with pytest.raises(ik.InputError, match=r"max_attempt_iterations \(10\) must be >= "
+                                            r"max_iterations \(20\)"):
+        ik.solve(ARM, goal, max_iterations=20, max_attempt_iterations=10)
+
+
+@pytest.mark.parametrize(("model", "effector"), [(ARM, "flange"), (arm6(), "tool")])
+def test_transpose_reaches_pose_goals_with_its_defaults(model, effector):
+    # measured on 200 goals each: 99.5% (0% with the optimal alpha alone, 50 steps)
+    targets = _pose_targets(model, effector, 40, seed=21)
+    results = [ik.solve(model, [ik.Pose(effector, t)], method="transpose") for t in targets]
+    for result in results:
+        assert result.success == _within(result)
+    assert np.mean([r.success for r in results]) >= 0.9

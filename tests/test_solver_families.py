@@ -1,6 +1,8 @@
 """The Python solver families: CCD, FABRIK, the analytic two-bone limb and L-BFGS-B."""
 
 import itertools
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -168,6 +170,37 @@ def test_position_goals_are_reached(method, model, effectors, count, floor):
     goal_lists = reachable(model, effectors, count, seed=7)
     rate = success_rate(method, model, goal_lists, max_iterations=200, restarts=5)
     assert rate >= floor
+
+
+def test_ccd_reaches_pose_goals_with_its_defaults():
+    # measured on 200 arm7 pose goals: 97% (0% before turns were weighed by the tolerances
+    # and sweeps extrapolated by the pattern move)
+    assert success_rate("ccd", ARM, reachable(ARM, ["flange"], 40, seed=23, pose=True)) >= 0.8
+
+
+def test_a_first_lbfgsb_call_in_a_process_holds_its_time_limit():
+    # loading SciPy and the compiled code (0.3-1 s) falls before the clock: the solve works
+    # within its limit from the first call (it used to spend the limit loading)
+    code = """
+import time
+import iksolve as ik
+from iksolve.figures import arm7
+m = arm7()
+goal = [ik.Pose("flange", m.fk(m.random_configuration(seed=1))["flange"])]
+first = ik.solve(m, goal, method="lbfgsb", time_limit=0.02, tolerance=1e-12)
+solver = ik.Solver(m, "lbfgsb", time_limit=0.02, tolerance=1e-12)
+start = time.perf_counter()
+second = solver.solve(goal)
+print(first.time, first.iterations, time.perf_counter() - start, second.iterations)
+"""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    took, steps, solver_took, solver_steps = (float(x) for x in result.stdout.split())
+    # the limit held (within a step, and some slack for a busy machine) and was used to solve
+    # (the loading spent it all: 33 ms, no step)
+    assert took < 0.02 + 0.03 and steps > 0
+    assert solver_took < 0.02 + 0.03 and solver_steps > 0
 
 
 def one_sweep(sweep, state, deadline=np.inf):

@@ -26,6 +26,7 @@ from numba import njit
 
 from .clock import monotonic_seconds
 from .layout import (
+    I_MAX_ATTEMPT,
     I_MAX_ITER,
     I_RESTARTS,
     INFO_SIZE,
@@ -73,8 +74,9 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
      fparams) = unpack_plan(plan_int, plan_flt)
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
     ng = goal_int.shape[0]
-    # every step of every attempt, up to HISTORY_CAP (the first ones)
-    room = min((iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1), HISTORY_CAP)
+    # every step of every attempt, one of them closing in up to its cap, up to HISTORY_CAP
+    room = min((iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1)
+               + iparams[I_MAX_ATTEMPT] - iparams[I_MAX_ITER], HISTORY_CAP)
     ints, pool, at = buffers(goal_int, nq, nv, nj, nc, 3 * room, INFO_SIZE)
     info = ints[ints.shape[0] - INFO_SIZE:]
     errors_out = view_of(out, nq, (ng, 2))

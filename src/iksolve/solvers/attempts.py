@@ -11,6 +11,7 @@ Python (FABRIK, L-BFGS-B's callback, `iksolve.solve_nonlinear`).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -183,6 +184,8 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
         reported: the goals the `Result` measures its errors on, when the attempts descend
             a reweighted copy of them (same tolerances); None: `goal_int`, `goal_flt`.
     """
+    if options.time_limit is not None and method not in _loaded:
+        _load(model, goal_int, goal_flt, q0, options, scale, method, attempt)
     start = time.perf_counter()
     fparams, iparams = kernel_parameters(model, options, method)
     driver = Driver(fparams, iparams)
@@ -215,6 +218,24 @@ def run_attempts(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     return finish(model, goal_int, goal_flt, best.q, options, method, status,
                   driver.state.total, history, driver.state.attempt,
                   time.perf_counter() - start)
+
+
+_loaded: set[str] = set()  # the families whose code this process has loaded
+
+
+def _load(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
+          options: Options, scale: np.ndarray, method: str, attempt: AttemptFunction) -> None:
+    """Run a family once, one step and one restart, with no time limit, to load its code.
+
+    The first call of a family in a process loads compiled code from the cache (some 5 ms
+    a function, 20-70 ms in all) wherever it is first called; that is not solving, so a
+    solve with a time limit does it first, before its clock starts.
+    """
+    _loaded.add(method)
+    short = dataclasses.replace(options, time_limit=None, max_iterations=1,
+                                max_attempt_iterations=1, max_total_iterations=None,
+                                restarts=1)
+    run_attempts(model, goal_int, goal_flt, q0, short, scale, method, attempt)
 
 
 def finish(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q: np.ndarray,

@@ -35,7 +35,7 @@ from ..goals import ORIENTATION, POSE, POSITION
 from ..joints import TRANSLATION
 from ..kernels import ccd as kernel_ccd
 from ..kernels.goals import goal_rows
-from ..kernels.layout import G_KIND, G_TOLERANCE, G_WEIGHT, I_MAX_ITER
+from ..kernels.layout import G_KIND, G_TOLERANCE, G_WEIGHT, I_MAX_ATTEMPT
 from ..kernels.single import HISTORY_CAP
 from ..model import Model
 from .attempts import Driver, State, require, run_attempts
@@ -82,7 +82,7 @@ class _Sweep:
         arrays = (state.q.copy(), state.world.copy(), state.col_axis.copy(),
                   state.col_point.copy(), state.residual.copy(), state.errors.copy())
         best = tuple(np.empty_like(a) for a in arrays)
-        history = np.empty((min(int(driver.iparams[I_MAX_ITER]), HISTORY_CAP), 3))
+        history = np.empty((min(int(driver.iparams[I_MAX_ATTEMPT]), HISTORY_CAP), 3))
         driver.state, answer, rows, kept = kernel_ccd.ccd_attempt(
             arrays, self.problem, driver.state, driver.fparams, driver.iparams, history, best)
         best_state = None

@@ -31,7 +31,10 @@ class Options:
         max_total_iterations: the most steps of one solve, over all its attempts: no restart
             starts once they are used (None: no cap beyond ``max_iterations`` per attempt
             and ``restarts``). `Result.iterations` counts the same steps.
-        time_limit: wall-time budget of the whole solve [s] (None: unlimited).
+        time_limit: wall-time budget of the whole solve [s] (None: unlimited). Loading
+            code once per process is not solving and falls before the clock starts: the
+            compiled kernels from their cache (tens of ms on a method's first call), SciPy
+            for lbfgsb (0.3-1 s; an `iksolve.Solver` made for it loads it when made).
         restarts: restarts after a failed attempt. Every method starts them from stored
             random configurations (`Model.restart_seeds`), those whose frames lie nearest
             the goals first (a turn of 1 rad counts like an offset of a third of

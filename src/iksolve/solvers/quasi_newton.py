@@ -119,7 +119,7 @@ def _attempt(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, options: 
              scale: np.ndarray, state: State, driver: Driver
              ) -> tuple[int, State | None, list[np.ndarray]]:
     """One L-BFGS-B run from `state` (an `AttemptFunction`)."""
-    from scipy.optimize import Bounds, minimize
+    from scipy.optimize import Bounds, minimize  # loaded by `solve_lbfgsb`
 
     problem = _Problem(model, goal_int, goal_flt, state.q, scale)
     monitor = _Monitor(problem, driver, options)
@@ -135,6 +135,15 @@ def _attempt(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, options: 
     return monitor.answer, monitor.kept, monitor.history
 
 
+def load_optimizer() -> None:
+    """Import SciPy's optimizer: 0.3-1 s the first time in a process, nothing after.
+
+    `iksolve.Solver` calls it when made for lbfgsb (or with it as the fallback), so that no
+    solve pays it; `solve_lbfgsb` calls it before its time limit's clock starts.
+    """
+    import scipy.optimize  # noqa: F401
+
+
 def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,
                  options: Options, scale: np.ndarray) -> Result:
     """Minimise ``0.5 |e|^2`` with scipy's L-BFGS-B, limits as hard bounds (module docstring).
@@ -142,7 +151,10 @@ def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     Each attempt runs up to `max_iterations` L-BFGS-B iterations and stops early within
     tolerance, after `stall_iterations` iterations without `min_progress`, or at the time
     limit; failed attempts restart as the attempt driver draws them (frozen DOFs kept).
-    Works for every goal kind and joint type (custom joints too); needs scipy.
+    Works for every goal kind and joint type (custom joints too); needs scipy. The first
+    call in a process loads SciPy's optimizer (`load_optimizer`) before the time limit's
+    clock starts, and `run_attempts` the compiled code, so the limit bounds the solve from
+    the first call on.
 
     Args:
         model: the figure.
@@ -155,6 +167,8 @@ def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     Returns:
         The best `Result` over the attempts, ``method="lbfgsb"``.
     """
+
+    load_optimizer()
 
     def attempt(state: State, driver: Driver) -> tuple[int, State | None, list[np.ndarray]]:
         return _attempt(model, goal_int, goal_flt, options, scale, state, driver)

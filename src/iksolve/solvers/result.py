@@ -27,8 +27,10 @@ class Result:
         position_error: largest position error over the goals at `q` [model units].
         angle_error: largest angle error over the goals at `q` [rad].
         history: (k, 3) per step: cost 0.5*|e|^2, max position error, max angle error; the
-            start of every attempt and each step after it, at most the first 100,000 rows
-            (`iksolve.kernels.single.HISTORY_CAP`) per compiled solve or CCD attempt.
+            start of every attempt and each step after it; of a compiled solve, the first
+            rows that fit ``max_iterations + 1`` per attempt and one attempt's closing-in
+            steps past it, at most 100,000 (`iksolve.kernels.single.HISTORY_CAP`), as for
+            a CCD attempt.
         method: the method that produced `q`.
         restarts: random restarts used (0: the first attempt answered).
         time: wall time of the solve [s]; for the compiled methods the compiled loop's own,

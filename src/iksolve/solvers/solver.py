@@ -38,7 +38,7 @@ from .jacobian import (
 )
 from .memo import last_solver, memo_of
 from .options import Options, stiffness_of
-from .quasi_newton import solve_lbfgsb
+from .quasi_newton import load_optimizer, solve_lbfgsb
 from .result import Result
 
 _FAMILIES = {"ccd": solve_ccd, "fabrik": solve_fabrik, "analytic": solve_analytic,
@@ -112,6 +112,8 @@ class Solver:
             self.plan = make_plan(model, method, opts, self.scale)  # (checks custom joints)
         elif method in JACOBIAN_METHODS:  # chains: the plans are made per goal set
             check_compiled(model, method)
+        if "lbfgsb" in (method, opts.fallback):
+            load_optimizer()  # SciPy, once per process: outside every solve's time limit
         # `plan` runs as it is: no fallback, no camera, no chains
         self._direct = self.plan is not None and self.plan.direct
         # one goal may go straight to the kernel: `_direct`, and `Plan.fast`
