@@ -22,6 +22,7 @@ from .joints import (
     Translation3,
 )
 from .model import Model, ModelBuilder, Node
+from .shapes import Box, Capsule, Cylinder, HalfSpace, Shape, Sphere
 from .solvers import BatchResult, Options, Result, Solver, solve, solve_batch
 from .solvers.nonlinear import NonlinearResult, solve_nonlinear
 
@@ -71,4 +72,10 @@ __all__ = [
     "Prismatic",
     "Spherical",
     "Translation3",
+    "Box",
+    "Capsule",
+    "Cylinder",
+    "HalfSpace",
+    "Shape",
+    "Sphere",
 ]

@@ -84,6 +84,23 @@ G_POINT, G_TARGET, G_ROTATION, G_AXIS = (_GOAL["point"], _GOAL["target"], _GOAL[
 G_WEIGHT, G_DISTANCE, G_TOLERANCE = _GOAL["weight"], _GOAL["distance"], _GOAL["tolerance"]
 GOAL_FLOATS = _GOAL[""]
 
+# ----------------------------------------------------------------- collision shapes
+# A shape (`iksolve.shapes`) is a convex core at a rigid pose, swollen by a radius: a sphere
+# (a point), a capsule (a segment from -half[2] to +half[2] along local z), a box (half
+# extents), a cylinder (radius half[0], from -half[2] to +half[2] along local z, no swelling)
+# and a half-space (solid where local z <= 0).
+SPHERE, CAPSULE, BOX, CYLINDER, HALF_SPACE = 0, 1, 2, 3, 4
+SHAPE_KINDS = ("sphere", "capsule", "box", "cylinder", "half_space")  # by kind
+SHAPE_FIELDS = (
+    ("rotation", 9),  # the core's rotation, row-major
+    ("origin", 3),  # the core's origin
+    ("half", 3),  # half extents (box), half length in [2] (capsule, cylinder), radius in [0]
+    ("radius", 1),  # the swelling radius (sphere, capsule)
+)
+_SHAPE = _starts(SHAPE_FIELDS)
+S_ROTATION, S_ORIGIN, S_HALF, S_RADIUS = (_SHAPE[name] for name, _ in SHAPE_FIELDS)
+SHAPE_FLOATS = _SHAPE[""]
+
 # ----------------------------------------------------------------- solve parameters
 INVERSE, PINV, TRANSPOSE, DLS, SDLS, LM, CG = 0, 1, 2, 3, 4, 5, 6
 JACOBIAN_CODES = {"inverse": INVERSE, "pinv": PINV, "transpose": TRANSPOSE, "dls": DLS,

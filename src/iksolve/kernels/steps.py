@@ -111,25 +111,15 @@ def inverse_step(jac: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, bool]:
 
 @njit(cache=True)
 def transpose_step(jac: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """Alpha J^T e with the optimal alpha = <e, J J^T e> / |J J^T e|^2."""
+    """Alpha J^T e with the optimal alpha = <e, J J^T e> / |J J^T e|^2 (Buss)."""
     out = np.empty(jac.shape[1])
-    transpose_step_into(jac, e, np.empty(jac.shape[0]), out)
-    return out
-
-
-@njit(cache=True)
-def transpose_step_into(jac: np.ndarray, e: np.ndarray, jg: np.ndarray,
-                        out: np.ndarray) -> None:
-    """`transpose_step` into out (n,); jg (m,) is a work buffer."""
     rmatvec_into(jac, e, out)  # the gradient J^T e, scaled in place below
-    matvec_into(jac, out, jg)
+    jg = matvec(jac, out)
     denom = dot(jg, jg)
-    if denom <= 1e-300:
-        out[:] = 0.0
-        return
-    alpha = dot(e, jg) / denom
+    alpha = dot(e, jg) / denom if denom > 1e-300 else 0.0
     for j in range(out.shape[0]):
         out[j] = alpha * out[j]
+    return out
 
 
 @njit(cache=True)

@@ -2,13 +2,14 @@
 
 `solve_analytic` solves one Position goal on a limb: the two joints nearest the effector that
 can move it (those above hold, as in a game engine's two-bone IK; ``base=`` says so
-explicitly), an upper 3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a lower hinge (the "knee":
-a `Hinge`, or any joint with one rotation that can move, such as a ``.skel`` knee, a `Ball`
-with two axes locked by equal limits, which turns about its free axis as the locked angles
-place it). Joints that cannot move the effector point do not count: those with no free DOF
-or only locked ones, and the effector frame's own rotational joint when the point is its
-origin (it turns the point about itself). The knee angle comes from the law of cosines
-written for a general hinge (the effector and the hip may sit off the knee's plane):
+explicitly), an upper 3-DOF rotational joint (a `Ball` or a `Spherical`, the "hip") and a
+lower hinge (the "knee": a `Hinge`, or any joint with one rotation that can move, such as a
+``.skel`` knee, a `Ball` with two axes locked by equal limits, which turns about its free
+axis as the locked angles place it). Joints that cannot move the effector point do not
+count: those with no free DOF or only locked ones, and the effector frame's own rotational
+joint when the point is its origin (it turns the point about itself). The knee angle comes
+from the law of cosines written for a general hinge (the effector and the hip may sit off
+the knee's plane):
 ``|E(theta) - H|^2 = c0 + c1*cos(theta - psi)`` is solved for the hip-target distance. The
 swivel is the plane of the current pose, or of the `pole` option (a world point the knee
 should point toward): the hip then turns the limb so that the effector lies on the

@@ -167,7 +167,6 @@ def solve_lbfgsb(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
     Returns:
         The best `Result` over the attempts, ``method="lbfgsb"``.
     """
-
     load_optimizer()
 
     def attempt(state: State, driver: Driver) -> tuple[int, State | None, list[np.ndarray]]:
