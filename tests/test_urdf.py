@@ -11,15 +11,8 @@ import yourdfpy
 
 import iksolve as ik
 from iksolve.geometry import matrix_to_rotvec, rotvec_to_matrix
-from iksolve.io.urdf import (
-    Planar,
-    _check_document,
-    _joint_record,
-    _parse_xml,
-    _Source,
-    load_urdf,
-    read_urdf,
-)
+from iksolve.io._xml import Source, parse_xml
+from iksolve.io.urdf import Planar, _check_document, _joint_record, load_urdf, read_urdf
 
 FIXTURES = Path(__file__).resolve().parent / "data" / "urdf"
 ROBOTS = {
@@ -132,8 +125,8 @@ def test_real_robot_matches_pinocchio(name):
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 def test_joint_values_match_yourdfpy(name):
     path = robot_path(name)
-    source = _Source(str(path))
-    _, elements = _check_document(_parse_xml(path.read_bytes(), source, None), source)
+    source = Source(str(path))
+    _, elements = _check_document(parse_xml(path.read_bytes(), source, None), source)
     ours = [_joint_record(element, source) for element in elements.values()]
     theirs = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False,
                                 load_collision_meshes=False).robot.joints

@@ -38,21 +38,21 @@ How a file becomes a model:
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from lxml import etree
 
-from ..errors import FormatError, InputError, ModelError
+from ..errors import InputError, ModelError
 from ..geometry import rpy_to_matrix
 from ..joints import ROTATION, TRANSLATION, Fixed, Free, Hinge, Joint, Mimic, Primitive, Prismatic
 from ..model import Model, ModelBuilder
 from ._files import read_bytes
+from ._xml import Source, hint, parse_xml
 
 MAX_BYTES = 64 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -156,46 +156,9 @@ class _Joint:
     line: int
 
 
-class _Source:
-    """The file being read: its name for messages and the errors that point into it."""
-
-    def __init__(self, path: str | None):
-        self.path = path
-
-    def error(self, reason: str, at: etree._Element | int | None = None) -> FormatError:
-        """A FormatError at an element's line, at a line number, or at no line."""
-        line = at.sourceline if isinstance(at, etree._Element) else at
-        return FormatError(reason, self.path, line)
-
-
-def _hint(name: str, names: Iterable[str]) -> str:
-    """', did you mean ...?' for the closest of `names`, or ''."""
-    best = difflib.get_close_matches(name, list(names), n=1)
-    return f" (did you mean {best[0]!r}?)" if best else ""
-
-
-# ----------------------------------------------------------------- XML and validation
-def _parse_xml(data: bytes, source: _Source, encoding: str | None) -> etree._Element:
-    """The root element of the XML document `data`, parsed strictly.
-
-    Args:
-        data: the document's bytes.
-        source: the file, for messages.
-        encoding: force this encoding, or None to follow the XML declaration.
-
-    Raises:
-        FormatError: the XML is malformed (at the line lxml reports).
-    """
-    parser = etree.XMLParser(encoding=encoding, resolve_entities="internal", no_network=True,
-                             load_dtd=False, remove_comments=True, remove_pis=True)
-    try:
-        return etree.fromstring(data, parser)
-    except etree.XMLSyntaxError as err:
-        raise source.error(f"malformed XML: {err.msg}", err.lineno) from err
-
-
+# ----------------------------------------------------------------- validation
 def _numbers(joint: str, element: etree._Element, attribute: str, count: int,
-             source: _Source) -> list[float]:
+             source: Source) -> list[float]:
     """The `count` numbers in `attribute` of `element`, a child of `joint`; NaN is refused.
 
     Raises:
@@ -212,7 +175,7 @@ def _numbers(joint: str, element: etree._Element, attribute: str, count: int,
     return values
 
 
-def _check_attributes(joint: etree._Element, source: _Source) -> None:
+def _check_attributes(joint: etree._Element, source: Source) -> None:
     """Check the numbers of a joint's kinematic children: finite, but limits may be inf.
 
     Raises:
@@ -243,7 +206,7 @@ def _check_attributes(joint: etree._Element, source: _Source) -> None:
 
 
 def _check_joint(joint: etree._Element, links: dict[str, etree._Element],
-                 source: _Source) -> None:
+                 source: Source) -> None:
     """Check one ``<joint>``: name, type, parent and child links, numbers, limits.
 
     Raises:
@@ -266,14 +229,14 @@ def _check_joint(joint: etree._Element, links: dict[str, etree._Element],
             raise source.error(f"joint {name!r}: <{tag}> needs a link attribute", part)
         if link not in links:
             raise source.error(f"joint {name!r}: <{tag} link={link!r}> names no <link>"
-                               f"{_hint(link, links)}", part)
+                               f"{hint(link, links)}", part)
     if kind in _NEEDS_LIMIT and joint.find("limit") is None:
         raise source.error(f"joint {name!r} is {kind} and needs a <limit> element", joint)
     _check_attributes(joint, source)
 
 
 def _unique(elements: list[etree._Element], what: str,
-            source: _Source) -> dict[str, etree._Element]:
+            source: Source) -> dict[str, etree._Element]:
     """`elements` by name, in file order.
 
     Raises:
@@ -291,7 +254,7 @@ def _unique(elements: list[etree._Element], what: str,
     return by_name
 
 
-def _check_document(root: etree._Element, source: _Source) -> tuple[
+def _check_document(root: etree._Element, source: Source) -> tuple[
         dict[str, etree._Element], dict[str, etree._Element]]:
     """Check the ``<robot>`` element, its links and joints; they by name, in file order.
 
@@ -314,7 +277,7 @@ def _check_document(root: etree._Element, source: _Source) -> tuple[
 
 
 def _check_mimic(joint: etree._Element, mimic: etree._Element,
-                 joints: dict[str, etree._Element], source: _Source) -> None:
+                 joints: dict[str, etree._Element], source: Source) -> None:
     """Check a ``<mimic>``: 1-DOF follower and leader, no mimic loop.
 
     Raises:
@@ -329,7 +292,7 @@ def _check_mimic(joint: etree._Element, mimic: etree._Element,
     while leader is not None:
         if leader not in joints:
             raise source.error(f"joint {name!r}: <mimic joint={leader!r}> names no <joint>"
-                               f"{_hint(leader, set(joints) - {name})}", mimic)
+                               f"{hint(leader, set(joints) - {name})}", mimic)
         if joints[leader].get("type") not in _SCALAR:
             raise source.error(f"joint {name!r} mimics {leader!r}, a {joints[leader].get('type')}"
                                " joint; a leader must be revolute, continuous or prismatic",
@@ -343,7 +306,7 @@ def _check_mimic(joint: etree._Element, mimic: etree._Element,
 
 # ----------------------------------------------------------------- joint values
 def _values(joint: etree._Element, tag: str, attribute: str, default: list[float],
-            source: _Source) -> list[float]:
+            source: Source) -> list[float]:
     """The checked numbers of ``<tag attribute>`` in `joint`, `default` where absent."""
     part = joint.find(tag)
     if part is None or part.get(attribute) is None:
@@ -351,7 +314,7 @@ def _values(joint: etree._Element, tag: str, attribute: str, default: list[float
     return _numbers(joint.get("name"), part, attribute, len(default), source)
 
 
-def _joint_record(joint: etree._Element, source: _Source) -> _Joint:
+def _joint_record(joint: etree._Element, source: Source) -> _Joint:
     """A checked ``<joint>`` (`_check_joint`) as a `_Joint`, with URDF's defaults filled in.
 
     Defaults as the spec gives them: origin xyz and rpy 0, axis (1, 0, 0), a missing limit
@@ -391,7 +354,7 @@ class _Tree:
     below: dict[str, list[_Joint]]
 
 
-def _tree(links: dict[str, etree._Element], joints: list[_Joint], source: _Source) -> _Tree:
+def _tree(links: dict[str, etree._Element], joints: list[_Joint], source: Source) -> _Tree:
     """The tree of `links` joined by `joints`.
 
     Raises:
@@ -435,7 +398,7 @@ def _subtree(tree: _Tree, top: str) -> list[str]:
     return out
 
 
-def _kept_links(tree: _Tree, base: str | None, tip: str | None, source: _Source) -> set[str]:
+def _kept_links(tree: _Tree, base: str | None, tip: str | None, source: Source) -> set[str]:
     """The links of the chain `base` -> `tip` (defaults: the root, the whole subtree).
 
     Raises:
@@ -445,7 +408,7 @@ def _kept_links(tree: _Tree, base: str | None, tip: str | None, source: _Source)
     for argument, link in (("base", base), ("tip", tip)):
         if link is not None and link not in tree.below:
             raise InputError(f"{argument}: unknown link {link!r}{where}"
-                             f"{_hint(str(link), tree.below)}")
+                             f"{hint(str(link), tree.below)}")
     top = tree.root if base is None else base
     if tip is None:
         return set(_subtree(tree, top))
@@ -500,7 +463,7 @@ def _model_joint(joint: _Joint, leader: tuple[_Joint, float, float] | None) -> J
 
 
 def _build(joints: list[_Joint], kept: set[str], root: str, name: str,
-           source: _Source) -> Model:
+           source: Source) -> Model:
     """The model of the `kept` links, `root` at the identity.
 
     Raises:
@@ -520,7 +483,7 @@ def _build(joints: list[_Joint], kept: set[str], root: str, name: str,
     return builder.build()
 
 
-def _model(root: etree._Element, source: _Source, base: str | None,
+def _model(root: etree._Element, source: Source, base: str | None,
            tip: str | None) -> Model:
     """The model of a parsed URDF document (see `read_urdf`)."""
     links, joint_elements = _check_document(root, source)
@@ -558,10 +521,10 @@ def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
     """
     if not isinstance(text, str):
         raise InputError(f"text must be a str, got {type(text).__name__}")
-    source = _Source(path)
+    source = Source(path)
     if len(text) > MAX_BYTES:
         raise source.error(f"text longer than {MAX_BYTES} characters")
-    return _model(_parse_xml(text.encode("utf-8"), source, "utf-8"), source, base, tip)
+    return _model(parse_xml(text.encode("utf-8"), source, "utf-8"), source, base, tip)
 
 
 def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
@@ -581,5 +544,5 @@ def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
         FormatError: the file is missing, unreadable, too large or malformed (see
             `read_urdf`).
     """
-    source = _Source(os.fspath(path))
-    return _model(_parse_xml(read_bytes(Path(path), MAX_BYTES), source, None), source, base, tip)
+    source = Source(os.fspath(path))
+    return _model(parse_xml(read_bytes(Path(path), MAX_BYTES), source, None), source, base, tip)
