@@ -10,15 +10,18 @@ from __future__ import annotations
 import difflib
 import functools
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
 
 from . import joints as jt
+from .collision_pairs import candidate_pairs
 from .errors import IKWarning, InputError, ModelError
 from .kernels import kinematics as kin
+from .shapes import DeferredShapes, Shape
 
 RESTART_SEEDS = 512  # stored restart configurations per model and seed
 _SEED_STREAM = 0x5EED  # second word of the restarts' seed
@@ -125,6 +128,7 @@ class ModelBuilder:
         self.name = name
         self._entries: list[tuple[str, str | None, np.ndarray, jt.Joint, np.ndarray | None]] = []
         self._names: set[str] = set()
+        self._shapes: dict[str, tuple[Shape | DeferredShapes, ...]] = {}
 
     def add(
         self,
@@ -135,6 +139,7 @@ class ModelBuilder:
         rotation: np.ndarray | None = None,
         origin: np.ndarray | None = None,
         box: np.ndarray | None = None,
+        shapes: Sequence[Shape | DeferredShapes] = (),
     ) -> str:
         """Add a frame; the parent may be added later. Returns `name`.
 
@@ -146,9 +151,11 @@ class ModelBuilder:
             rotation: (3, 3) orientation of the joint frame in the parent frame.
             origin: (4, 4) parent-to-joint transform, instead of offset/rotation.
             box: (2, 3) min and max corners of the drawn bone box (local frame).
+            shapes: the frame's collision shapes in its coordinates (`Model.collision_shapes`),
+                or shapes made when first asked for.
 
         Raises:
-            ModelError: repeated name, bad joint or transform.
+            ModelError: repeated name, bad joint or transform (bad shapes: by `build`).
         """
         if not isinstance(name, str) or not name:
             raise ModelError(f"frame name must be a non-empty string, got {name!r}")
@@ -165,13 +172,20 @@ class ModelBuilder:
         self._entries.append((name, parent, _transform(offset, rotation, origin, name), joint,
                               box_arr))
         self._names.add(name)
+        if shapes:
+            self._shapes[name] = tuple(shapes)
         return name
 
-    def build(self) -> Model:
+    def build(self, disabled_pairs: Iterable[tuple[str, str]] = ()) -> Model:
         """The model, frames in depth-first pre-order (children in insertion order).
 
+        Args:
+            disabled_pairs: pairs of frame names never checked for self-collision (an
+                SRDF's ``<disable_collisions>``).
+
         Raises:
-            ModelError: a parent that does not exist, a loop, or an empty model.
+            ModelError: a parent that does not exist, a loop, an empty model, shapes that
+                are not iksolve shapes, or a disabled pair naming an unknown frame.
         """
         if not self._entries:
             raise ModelError(f"model {self.name!r} has no frames")
@@ -196,7 +210,22 @@ class ModelBuilder:
         for i in order:
             name, parent, origin, joint, box = self._entries[i]
             nodes.append(Node(name, -1 if parent is None else index[parent], origin, joint, box))
-        return Model(nodes, name=self.name)
+        return Model(nodes, name=self.name, shapes=self._shapes, disabled_pairs=disabled_pairs)
+
+
+def _given_shapes(frame: str, value: object) -> tuple[Shape, ...]:
+    """A frame's shapes as given to `Model.with_collision_shapes`: one shape or several.
+
+    Raises:
+        InputError: naming the frame, for a value that is not a shape or shapes.
+    """
+    given = (value,) if isinstance(value, Shape | str) or not isinstance(value, Iterable) \
+        else tuple(value)
+    for shape in given:
+        if not isinstance(shape, Shape):
+            raise InputError(f"shapes[{frame!r}] must be iksolve shapes (Sphere, Capsule, Box, "
+                             f"Cylinder, HalfSpace), got {shape!r}")
+    return given  # type: ignore[return-value]
 
 
 def _close_match(name: str, names: Iterable[str]) -> str:
@@ -218,6 +247,9 @@ class Model:
         lower, upper: (nq,) coordinate limits, -inf/inf where free.
         stiffness: (nv,) per-DOF stiffness.
         arrays: the tree flattened for the compiled kernels (`ModelArrays`).
+        collision_shapes: each frame's collision shapes (read-only; see the property).
+        disabled_pairs: frozenset of (name, name) frame pairs, each sorted, never checked
+            for self-collision (an SRDF's ``<disable_collisions>``).
 
     Frames, names, limits and stiffness are fixed once built (read-only arrays that cannot be
     replaced either): `iksolve.Solver` plans are made from them. Build a new model
@@ -225,7 +257,7 @@ class Model:
     """
 
     _FIXED = frozenset(("nodes", "joint_names", "dof_names", "lower", "upper", "stiffness",
-                        "rotational", "arrays"))
+                        "rotational", "arrays", "_shapes", "disabled_pairs"))
 
     def __setattr__(self, name: str, value: object) -> None:
         if name in Model._FIXED and name in self.__dict__:
@@ -234,7 +266,21 @@ class Model:
                                  "a solve")
         object.__setattr__(self, name, value)
 
-    def __init__(self, nodes: Sequence[Node], name: str = "model"):
+    def __init__(self, nodes: Sequence[Node], name: str = "model",
+                 shapes: Mapping[str, Sequence[Shape | DeferredShapes]] | None = None,
+                 disabled_pairs: Iterable[tuple[str, str]] = ()):
+        """A model of `nodes` (parents first), named `name`.
+
+        Args:
+            nodes: the frames.
+            name: a label.
+            shapes: collision shapes by frame name (see `ModelBuilder.add`).
+            disabled_pairs: frame pairs never checked for self-collision.
+
+        Raises:
+            ModelError: repeated names, a parent after its child, a bad mimic, shapes or
+                pairs naming unknown frames, or a pair of one frame.
+        """
         self.name = name
         self.nodes = tuple(nodes)
         names = [n.name for n in self.nodes]
@@ -245,6 +291,8 @@ class Model:
                 raise ModelError(f"frame {node.name!r}: parent must come before the child")
         self.joint_names = tuple(names)
         self._index = {n: i for i, n in enumerate(names)}
+        self._shapes = self._shape_table(shapes or {})
+        self.disabled_pairs = self._pair_set(disabled_pairs)
         self._flatten()
         self._rest_start = self.clamp(self._rest)  # rest_pose(), clamped once
         # (1, 3) kernel rows of goals, by (kind, frame, other) and by the same as names
@@ -403,6 +451,103 @@ class Model:
         if not np.isfinite(arr).all():
             raise InputError(f"{argument} contains NaN or inf")
         return np.ascontiguousarray(arr)
+
+    # ----------------------------------------------------------------- collision shapes
+    def _shape_table(self, shapes: Mapping[str, Sequence[Shape | DeferredShapes]]
+                     ) -> dict[str, tuple[Shape | DeferredShapes, ...]]:
+        """`shapes` checked, frames in model order, frames without shapes left out.
+
+        Raises:
+            ModelError: an unknown frame or a value that is not a shape.
+        """
+        for frame, values in shapes.items():
+            if frame not in self._index:
+                raise ModelError(f"collision shapes for unknown frame {frame!r}"
+                                 f"{_close_match(str(frame), self._index)}")
+            for value in values:
+                if not isinstance(value, Shape | DeferredShapes):
+                    raise ModelError(f"{frame}: collision shapes must be iksolve shapes, "
+                                     f"got {value!r}")
+        return {name: tuple(shapes[name]) for name in self.joint_names if shapes.get(name)}
+
+    def _pair_set(self, pairs: Iterable[tuple[str, str]]) -> frozenset[tuple[str, str]]:
+        """`pairs` of frame names, each sorted.
+
+        Raises:
+            ModelError: a name that is not a frame, or a pair of one frame.
+        """
+        out = set()
+        for pair in pairs:
+            first, second = pair
+            for name in pair:
+                if name not in self._index:
+                    raise ModelError(f"disabled collision pair {tuple(pair)}: unknown frame "
+                                     f"{name!r}{_close_match(str(name), self._index)}")
+            if first == second:
+                raise ModelError(f"disabled collision pair {tuple(pair)} names one frame twice")
+            out.add((first, second) if first < second else (second, first))
+        return frozenset(out)
+
+    @property
+    def collision_shapes(self) -> Mapping[str, tuple[Shape, ...]]:
+        """Each frame's collision shapes, in the frame's coordinates; frames without are absent.
+
+        A read-only mapping, frames in model order. Shapes read from files (a URDF's meshes,
+        bounded by capsules) are made on each call: a mesh's fit is read from the disk
+        cache (`iksolve.io.fit_cache`) after its first fit.
+
+        Raises:
+            FormatError: a URDF collision that cannot be made: a missing or unreadable mesh
+                (naming the mesh and the link), or a bad size or origin (at its line).
+        """
+        table: dict[str, tuple[Shape, ...]] = {}
+        for frame, sources in self._shapes.items():
+            made: list[Shape] = []
+            for source in sources:
+                made.extend((source,) if isinstance(source, Shape) else source.resolve())
+            table[frame] = tuple(made)
+        return MappingProxyType(table)
+
+    def with_collision_shapes(self, shapes: Mapping[str, Shape | Iterable[Shape]],
+                              replace: bool = False) -> Model:
+        """A new model with `shapes` added to (or, with `replace`, instead of) a frame's own.
+
+        Args:
+            shapes: frame name -> a shape or shapes, in that frame's coordinates. With
+                `replace`, an empty sequence removes a frame's shapes.
+            replace: replace the named frames' shapes instead of adding to them.
+
+        Raises:
+            InputError: `shapes` is not a mapping, names an unknown frame (with the nearest
+                name), or gives a frame something that is not an iksolve shape.
+        """
+        if not isinstance(shapes, Mapping):
+            raise InputError(f"shapes must be a mapping of frame name -> shapes, got "
+                             f"{type(shapes).__name__}")
+        table = dict(self._shapes)
+        for frame, value in shapes.items():
+            if frame not in self._index:
+                raise InputError(f"shapes: unknown frame {frame!r}"
+                                 f"{_close_match(str(frame), self._index)}")
+            given = _given_shapes(frame, value)
+            table[frame] = given if replace else table.get(frame, ()) + given
+        return Model(self.nodes, self.name, table, self.disabled_pairs)
+
+    def collision_pairs(self) -> tuple[tuple[str, str], ...]:
+        """The frame pairs to check for self-collision, in model order within and across pairs.
+
+        Both frames have collision shapes; they are not parts of one rigid body (frames
+        joined by `Fixed` joints) or of adjacent bodies (a body and the body its joint hangs
+        from, counting through bodies without shapes, as MoveIt does); the pair is not in
+        `disabled_pairs`. No mesh is read. Pairs that collide in nearly every or in no
+        sampled configuration are dropped by `iksolve.collision_pairs.prune_pairs`, given a
+        distance function.
+        """
+        shaped = [name in self._shapes for name in self.joint_names]
+        rigid = [isinstance(node.joint, jt.Fixed) for node in self.nodes]
+        pairs = candidate_pairs([node.parent for node in self.nodes], rigid, shaped)
+        names = [(self.joint_names[i], self.joint_names[j]) for i, j in pairs]
+        return tuple(pair for pair in names if tuple(sorted(pair)) not in self.disabled_pairs)
 
     # ----------------------------------------------------------------- kinematics
     def _custom_terms(self, q: np.ndarray, derivatives: bool) -> tuple[np.ndarray, np.ndarray]:

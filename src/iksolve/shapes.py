@@ -11,6 +11,7 @@ moves a shape by a transform (a frame's shapes are given in the frame's coordina
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
@@ -99,6 +100,14 @@ class Shape:
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"{type(self).__name__} is immutable: make a new one")
+
+    def __getstate__(self) -> dict[str, object]:
+        return {"row": self.row}
+
+    def __setstate__(self, state: dict[str, np.ndarray]) -> None:
+        row = np.array(state["row"], dtype=float)
+        row.flags.writeable = False  # unpickled arrays are writeable
+        object.__setattr__(self, "row", row)
 
     @property
     def pose(self) -> np.ndarray:
@@ -282,6 +291,21 @@ class HalfSpace(Shape):
 
 
 SHAPE_TYPES = (Sphere, Capsule, Box, Cylinder, HalfSpace)
+
+
+class DeferredShapes(ABC):
+    """Shapes made only when they are asked for (a URDF link's meshes: read, then fitted).
+
+    A model holds these beside its shapes; ``Model.collision_shapes`` calls `resolve`.
+    """
+
+    @abstractmethod
+    def resolve(self) -> tuple[Shape, ...]:
+        """The shapes, in their frame's coordinates.
+
+        Raises:
+            FormatError: a file they are made from is missing, unreadable or malformed.
+        """
 
 
 def as_shape(value: object, what: str) -> Shape:

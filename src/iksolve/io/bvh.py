@@ -18,6 +18,9 @@ Reader conventions:
       in file order, with one `BvhWarning`. An ``End Site`` becomes a `Fixed` frame named
       ``PARENT_end`` (made unique the same way, without a warning). A joint without
       ``CHANNELS`` or with ``CHANNELS 0`` is `Fixed`; a missing ``OFFSET`` is zero.
+    * Each joint's bones (to each child, End Sites included) are its collision shapes
+      (``Model.collision_shapes``), capsules in the joint's frame whose radius is
+      `iksolve.io.figure_shapes.BONE_RADIUS` of the bone's length.
     * Frame values are read by NumPy in one pass. Rotations are converted from degrees to
       radians; positions stay in file units. Every frame is one line. A last line with too
       few values (a truncated file) is dropped with a `BvhWarning`; a ``Frames:`` count that
@@ -44,6 +47,7 @@ from ..joints import Channels, Fixed
 from ..model import Model, ModelBuilder, Node
 from ._files import read_text, write_text_atomically
 from ._tokens import Token, TokenStream, check_writable_frame, split_lines, words
+from .figure_shapes import bvh_bones
 
 MAX_BYTES = 512 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -422,11 +426,15 @@ def _build(joints: Sequence[_Joint], name: str, path: str | None) -> Model:
     """
     builder = ModelBuilder(name)
     names = _frame_names(joints, path)
-    for joint, unique in zip(joints, names, strict=True):
+    bones: list[list[list[float]]] = [[] for _ in joints]
+    for joint in joints:
+        if joint.parent >= 0:
+            bones[joint.parent].append(joint.offset or [0.0, 0.0, 0.0])
+    for joint, unique, ends in zip(joints, names, bones, strict=True):
         try:
             builder.add(unique, Channels(joint.channels) if joint.channels else Fixed(),
                         parent=None if joint.parent < 0 else names[joint.parent],
-                        offset=joint.offset or (0.0, 0.0, 0.0))
+                        offset=joint.offset or (0.0, 0.0, 0.0), shapes=bvh_bones(ends))
         except ModelError as err:
             raise FormatError(f"joint {joint.name!r}: {err}", path, joint.line) from err
     return builder.build()

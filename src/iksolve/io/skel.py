@@ -12,6 +12,8 @@ Reader conventions:
       and CR CR LF end one line), any other ``\r`` ends a line (old Mac files).
     * Missing items take the course defaults: offset 0, box +-0.1, no limits (-inf/inf),
       pose 0. Poses are kept as written; ``Model.rest_pose()`` clamps them to the limits.
+    * Each joint's box is also its collision shape (``Model.collision_shapes``), a `Box`
+      in the joint's frame (see `iksolve.io.figure_shapes`).
     * Repeated names get ``#2``, ``#3``... in file order (never a name used in the file).
     * An unknown keyword is skipped with the rest of its line (braces on that line are
       kept) and reported with a `SkelWarning` (one by one for the first `MAX_WARNINGS`).
@@ -34,6 +36,7 @@ from ..joints import Ball
 from ..model import Model, ModelBuilder, Node
 from ._files import read_text, write_text_atomically
 from ._tokens import BRACES, Token, TokenStream, check_writable_frame, split_lines, words
+from .figure_shapes import skel_box
 
 MAX_CHARS = 16 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -226,7 +229,8 @@ def _build(joints: list[_Joint], name: str, path: str | None) -> Model:
             builder.add(unique, Ball("xyz", lower=joint.lower, upper=joint.upper,
                                      rest=joint.pose),
                         parent=None if joint.parent < 0 else names[joint.parent],
-                        offset=joint.offset, box=np.array([joint.boxmin, joint.boxmax]))
+                        offset=joint.offset, box=np.array([joint.boxmin, joint.boxmax]),
+                        shapes=skel_box(joint.boxmin, joint.boxmax))
         except ModelError as err:
             raise FormatError(f"balljoint {joint.name!r}: {err}", path, joint.line) from err
     return builder.build()
