@@ -1,10 +1,12 @@
 """Reader of URDF robot descriptions (``.urdf``): one model frame per link.
 
 The file is parsed strictly with lxml and every element the model uses is checked there:
-errors name the file, the line and the element. Only the kinematic part is read (links and
-joints: parent, child, origin, axis, limit, mimic); visual, collision, inertial, material,
-transmission and gazebo content are skipped, so meshes are never opened and a typo in
-geometry does not stop a kinematic load. The values are read here rather than by
+errors name the file, the line and the element. The kinematic part is read (links and
+joints: parent, child, origin, axis, limit, mimic) and each link's ``<collision>``
+elements are recorded as written, to be checked and made into shapes (meshes opened and
+fitted) only when ``Model.collision_shapes`` is read (`iksolve.io.urdf_collision`), so a
+missing mesh or a typo in geometry does not stop a kinematic load; visual, inertial,
+material, transmission and gazebo content are skipped. The values are read here rather than by
 ``yourdfpy``: it parsed the same few attributes, but importing it (and trimesh and
 scipy.spatial under it) took 0.5-1 s of a first solve; the tests check every robot of
 example-robot-data against yourdfpy's parse and pinocchio's forward kinematics.
@@ -53,6 +55,7 @@ from ..joints import ROTATION, TRANSLATION, Fixed, Free, Hinge, Joint, Mimic, Pr
 from ..model import Model, ModelBuilder
 from ._files import read_bytes
 from ._xml import Source, hint, parse_xml
+from .urdf_collision import LinkCollisions, collisions_of
 
 MAX_BYTES = 64 * 2**20
 """Largest file (bytes) or text (characters) the reader accepts."""
@@ -462,8 +465,17 @@ def _model_joint(joint: _Joint, leader: tuple[_Joint, float, float] | None) -> J
     return Fixed()
 
 
-def _build(joints: list[_Joint], kept: set[str], root: str, name: str,
-           source: Source) -> Model:
+def _shapes(link: etree._Element, source: Source) -> tuple[LinkCollisions, ...]:
+    """The link's collisions, to be made into shapes when asked for (none without any)."""
+    collisions = collisions_of(link)
+    if not collisions:
+        return ()
+    folder = os.path.dirname(os.path.abspath(source.path)) if source.path else os.getcwd()
+    return (LinkCollisions(link.get("name"), source.path, folder, collisions),)
+
+
+def _build(joints: list[_Joint], links: dict[str, etree._Element], kept: set[str], root: str,
+           name: str, source: Source) -> Model:
     """The model of the `kept` links, `root` at the identity.
 
     Raises:
@@ -473,11 +485,12 @@ def _build(joints: list[_Joint], kept: set[str], root: str, name: str,
     by_name = {joint.name: joint for joint in joints}
     moving = {joint.name for joint in used}
     builder = ModelBuilder(name)
-    builder.add(root, Fixed())
+    builder.add(root, Fixed(), shapes=_shapes(links[root], source))
     for joint in used:
         try:
             builder.add(joint.child, _model_joint(joint, _leader(joint, by_name, moving)),
-                        parent=joint.parent, origin=joint.origin)
+                        parent=joint.parent, origin=joint.origin,
+                        shapes=_shapes(links[joint.child], source))
         except ModelError as err:
             raise source.error(f"joint {joint.name!r}: {err}", joint.line) from err
     return builder.build()
@@ -491,7 +504,7 @@ def _model(root: etree._Element, source: Source, base: str | None,
     tree = _tree(links, joints, source)
     kept = _kept_links(tree, base, tip, source)
     name = Path(source.path).stem if source.path else root.get("name") or "urdf"
-    return _build(joints, kept, tree.root if base is None else base, name, source)
+    return _build(joints, links, kept, tree.root if base is None else base, name, source)
 
 
 def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
@@ -501,12 +514,14 @@ def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
     Args:
         text: the document (its XML encoding declaration, if any, is ignored).
         path: file name used in messages and, by its stem, as the model name (default
-            the robot's name).
+            the robot's name); relative mesh paths start from its folder (default the
+            current folder).
         base: link that becomes the root (at the identity); default the URDF root.
         tip: keep only the chain from `base` to this link; default the whole subtree.
 
     Returns:
-        The model: frames named as links, DOFs named as joints, depth-first in file order.
+        The model: frames named as links, DOFs named as joints, depth-first in file order,
+        each link's ``<collision>`` elements as its collision shapes, made when asked for.
 
     Raises:
         InputError: `text` is not a string; `base` or `tip` is not a link, or `base` is not
@@ -517,7 +532,8 @@ def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
             a zero axis, a revolute or prismatic joint without ``<limit>``, limits with
             lower > upper, a link with two parents, two roots, a loop, or a mimic of an
             unknown, non-scalar or looping joint. The message starts ``path:line:`` and
-            names the element.
+            names the element. Collision geometry is checked only when
+            ``Model.collision_shapes`` is read.
     """
     if not isinstance(text, str):
         raise InputError(f"text must be a str, got {type(text).__name__}")
