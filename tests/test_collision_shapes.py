@@ -1,4 +1,4 @@
-"""A figure's own collision shapes: URDF collisions and meshes, .skel boxes, BVH bones."""
+"""A figure's own collision shapes: URDF collisions and meshes, .skel boxes, BVH bones, SRDF."""
 
 import importlib.metadata
 import pickle
@@ -79,13 +79,13 @@ def cache(tmp_path, monkeypatch):
 
 @pytest.fixture(scope="module")
 def panda():
-    """The Panda, its shapes fitted once into a module-wide cache: (model,
+    """The Panda with its SRDF, its shapes fitted once into a module-wide cache: (model,
     shapes, fits made, seconds to make them, cache folder)."""
     with pytest.MonkeyPatch.context() as patch:
         folder = Path(tempfile.mkdtemp(prefix="iksolve-fits-"))
         patch.setenv(fit_cache.CACHE_ENV, str(folder))
         fits = Fits(patch)
-        model = ik.load(PANDA)
+        model = ik.load(PANDA, srdf=PANDA_SRDF)
         start = time.perf_counter()
         shapes = model.collision_shapes
         seconds = time.perf_counter() - start
@@ -446,6 +446,23 @@ def test_shapes_survive_pickling(panda, shared_data):
 
 
 # ----------------------------------------------------------------- self-collision pairs
+def srdf_pairs(path):
+    return {tuple(sorted((e.get("link1"), e.get("link2"))))
+            for e in ElementTree.parse(path).getroot().findall("disable_collisions")}
+
+
+def test_panda_srdf_pairs_are_disabled(panda):
+    model = panda[0]
+    assert model.disabled_pairs == frozenset(srdf_pairs(PANDA_SRDF))
+    assert len(model.disabled_pairs) == 35
+    arm = [f"panda_link{k}" for k in (0, 1, 2)]
+    wrist = ["panda_link5", "panda_link6", "panda_link7", "panda_hand", "panda_leftfinger",
+             "panda_rightfinger"]
+    expected = [(a, b) for a in arm for b in wrist]
+    expected += [("panda_link5", "panda_leftfinger"), ("panda_link5", "panda_rightfinger")]
+    assert model.collision_pairs() == tuple(expected)
+
+
 def test_panda_pairs_without_an_srdf_skip_rigid_and_adjacent_links(cache):
     model = ik.load(PANDA)
     pairs = set(model.collision_pairs())
@@ -460,6 +477,44 @@ def test_panda_pairs_without_an_srdf_skip_rigid_and_adjacent_links(cache):
     assert ("panda_leftfinger", "panda_rightfinger") in pairs  # siblings on a hand with shapes
     shaped = set(model.collision_shapes)
     assert all(a in shaped and b in shaped for a, b in pairs)
+
+
+def test_srdf_through_load_and_with_a_chain(tmp_path):
+    model = ik.load(PANDA, srdf=PANDA_SRDF, base="panda_link3", tip="panda_hand")
+    kept = set(model.joint_names)
+    assert model.disabled_pairs == {p for p in srdf_pairs(PANDA_SRDF) if kept.issuperset(p)}
+    with pytest.raises(ik.InputError, match="srdf"):
+        ik.load(Path(ik.io.builtin_path("humanoid")), srdf=PANDA_SRDF)
+
+
+def test_srdf_with_an_unknown_link_names_the_file_and_line(tmp_path):
+    srdf = tmp_path / "bad.srdf"
+    srdf.write_text('<?xml version="1.0"?>\n<robot name="panda">\n'
+                    '<disable_collisions link1="panda_link1" link2="panda_link2"/>\n'
+                    '<disable_collisions link1="panda_link1" link2="panda_lnk3" reason="x"/>\n'
+                    "</robot>\n")
+    with pytest.raises(ik.FormatError, match=r"bad\.srdf:4: .*'panda_lnk3'.*did you mean "
+                                             r"'panda_link3'") as err:
+        ik.load(PANDA, srdf=srdf)
+    assert err.value.path == str(srdf) and err.value.line == 4
+
+
+@pytest.mark.parametrize("text, line, fragment", [
+    ('<robot>\n<disable_collisions link1="panda_link1"/>\n</robot>', 2, "needs a link2"),
+    ('<robot>\n<disable_collisions link1="panda_link1" link2="panda_link1"/>\n</robot>', 2,
+     "twice"),
+    ("<robot>\n<disable_collisions\n</robot>", None, "malformed XML"),
+    ("<srdf/>", 1, "must be <robot>"),
+])
+def test_bad_srdf_files(tmp_path, text, line, fragment):
+    srdf = tmp_path / "x.srdf"
+    srdf.write_text(text)
+    with pytest.raises(ik.FormatError, match=fragment) as err:
+        ik.load(PANDA, srdf=srdf)
+    if line is not None:
+        assert err.value.line == line
+    with pytest.raises(ik.FormatError, match="no such file"):
+        ik.load(PANDA, srdf=tmp_path / "missing.srdf")
 
 
 def test_candidate_pairs_pass_through_frames_without_shapes():

@@ -6,7 +6,8 @@ joints: parent, child, origin, axis, limit, mimic) and each link's ``<collision>
 elements are recorded as written, to be checked and made into shapes (meshes opened and
 fitted) only when ``Model.collision_shapes`` is read (`iksolve.io.urdf_collision`), so a
 missing mesh or a typo in geometry does not stop a kinematic load; visual, inertial,
-material, transmission and gazebo content are skipped. The values are read here rather than by
+material, transmission and gazebo content are skipped. An SRDF given with the URDF
+disables self-collision pairs (`iksolve.io.srdf`). The values are read here rather than by
 ``yourdfpy``: it parsed the same few attributes, but importing it (and trimesh and
 scipy.spatial under it) took 0.5-1 s of a first solve; the tests check every robot of
 example-robot-data against yourdfpy's parse and pinocchio's forward kinematics.
@@ -55,6 +56,7 @@ from ..joints import ROTATION, TRANSLATION, Fixed, Free, Hinge, Joint, Mimic, Pr
 from ..model import Model, ModelBuilder
 from ._files import read_bytes
 from ._xml import Source, hint, parse_xml
+from .srdf import read_srdf
 from .urdf_collision import LinkCollisions, collisions_of
 
 MAX_BYTES = 64 * 2**20
@@ -475,7 +477,7 @@ def _shapes(link: etree._Element, source: Source) -> tuple[LinkCollisions, ...]:
 
 
 def _build(joints: list[_Joint], links: dict[str, etree._Element], kept: set[str], root: str,
-           name: str, source: Source) -> Model:
+           name: str, source: Source, disabled: frozenset[tuple[str, str]]) -> Model:
     """The model of the `kept` links, `root` at the identity.
 
     Raises:
@@ -493,22 +495,24 @@ def _build(joints: list[_Joint], links: dict[str, etree._Element], kept: set[str
                         shapes=_shapes(links[joint.child], source))
         except ModelError as err:
             raise source.error(f"joint {joint.name!r}: {err}", joint.line) from err
-    return builder.build()
+    return builder.build([pair for pair in disabled if kept.issuperset(pair)])
 
 
-def _model(root: etree._Element, source: Source, base: str | None,
-           tip: str | None) -> Model:
+def _model(root: etree._Element, source: Source, base: str | None, tip: str | None,
+           srdf: str | os.PathLike[str] | None) -> Model:
     """The model of a parsed URDF document (see `read_urdf`)."""
     links, joint_elements = _check_document(root, source)
     joints = [_joint_record(joint, source) for joint in joint_elements.values()]
     tree = _tree(links, joints, source)
     kept = _kept_links(tree, base, tip, source)
+    disabled = frozenset() if srdf is None else read_srdf(srdf, links)
     name = Path(source.path).stem if source.path else root.get("name") or "urdf"
-    return _build(joints, links, kept, tree.root if base is None else base, name, source)
+    return _build(joints, links, kept, tree.root if base is None else base, name, source,
+                  disabled)
 
 
 def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
-              tip: str | None = None) -> Model:
+              tip: str | None = None, srdf: str | os.PathLike[str] | None = None) -> Model:
     """Parse URDF text into a model with one frame per link.
 
     Args:
@@ -518,6 +522,8 @@ def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
             current folder).
         base: link that becomes the root (at the identity); default the URDF root.
         tip: keep only the chain from `base` to this link; default the whole subtree.
+        srdf: an SRDF file whose ``<disable_collisions>`` pairs become the model's
+            ``disabled_pairs`` (those of links kept; see `iksolve.io.srdf`).
 
     Returns:
         The model: frames named as links, DOFs named as joints, depth-first in file order,
@@ -532,25 +538,26 @@ def read_urdf(text: str, path: str | None = None, *, base: str | None = None,
             a zero axis, a revolute or prismatic joint without ``<limit>``, limits with
             lower > upper, a link with two parents, two roots, a loop, or a mimic of an
             unknown, non-scalar or looping joint. The message starts ``path:line:`` and
-            names the element. Collision geometry is checked only when
-            ``Model.collision_shapes`` is read.
+            names the element. A bad SRDF (see `iksolve.io.srdf.read_srdf`). Collision
+            geometry is checked only when ``Model.collision_shapes`` is read.
     """
     if not isinstance(text, str):
         raise InputError(f"text must be a str, got {type(text).__name__}")
     source = Source(path)
     if len(text) > MAX_BYTES:
         raise source.error(f"text longer than {MAX_BYTES} characters")
-    return _model(parse_xml(text.encode("utf-8"), source, "utf-8"), source, base, tip)
+    return _model(parse_xml(text.encode("utf-8"), source, "utf-8"), source, base, tip, srdf)
 
 
 def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
-              tip: str | None = None) -> Model:
+              tip: str | None = None, srdf: str | os.PathLike[str] | None = None) -> Model:
     """Read a ``.urdf`` file; the model is named after the file stem.
 
     Args:
         path: the file (encoding as its XML declaration says, UTF-8 by default).
         base: link that becomes the root (at the identity); default the URDF root.
         tip: keep only the chain from `base` to this link; default the whole subtree.
+        srdf: an SRDF file of disabled self-collision pairs (see `read_urdf`).
 
     Returns:
         The model, as `read_urdf` builds it.
@@ -561,4 +568,5 @@ def load_urdf(path: str | os.PathLike[str], *, base: str | None = None,
             `read_urdf`).
     """
     source = Source(os.fspath(path))
-    return _model(parse_xml(read_bytes(Path(path), MAX_BYTES), source, None), source, base, tip)
+    return _model(parse_xml(read_bytes(Path(path), MAX_BYTES), source, None), source, base, tip,
+                  srdf)
