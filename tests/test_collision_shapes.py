@@ -16,7 +16,7 @@ import trimesh
 
 import iksolve as ik
 import iksolve.io.meshes as meshes
-from iksolve.capsule_fit import fit_capsules, hull_volume
+from iksolve.capsule_fit import fit_capsules
 from iksolve.collision_pairs import candidate_pairs, prune_pairs
 from iksolve.geometry import rpy_to_matrix
 from iksolve.io import fit_cache
@@ -138,7 +138,7 @@ def test_panda_capsules_are_tight(panda):
         if parts[0][1].tag != "mesh":
             continue
         name = parts[0][1].get("filename").rsplit("/", 1)[-1]
-        hull = hull_volume(trimesh.load(PANDA_MESHES / name, force="mesh").vertices)
+        hull = trimesh.load(PANDA_MESHES / name, force="mesh").convex_hull.volume
         volume = sum(np.pi * c.radius**2 * (np.linalg.norm(c.p1 - c.p0) + 4 / 3 * c.radius)
                      for c in shapes[link])
         assert 1.0 < volume / hull < 2.6, (link, volume / hull)
@@ -167,6 +167,17 @@ def test_a_broken_cache_entry_is_fitted_again_and_replaced(panda, cache, monkeyp
     again = ik.io.read_urdf(text).collision_shapes["a"]
     assert fits.count == 2 and again == first == shapes["panda_link1"]
     assert entry.read_text().startswith("{\n")
+
+
+def test_an_unwritable_cache_warns_and_the_shapes_are_made(tmp_path, monkeypatch):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder")
+    monkeypatch.setenv(fit_cache.CACHE_ENV, str(blocked))
+    text = (f'<robot name="r"><link name="a"><collision><geometry><mesh filename='
+            f'"{PANDA_MESHES / "link1.stl"}"/></geometry></collision></link></robot>')
+    with pytest.warns(ik.IKWarning, match="cannot store a mesh fit"):
+        shapes = ik.io.read_urdf(text).collision_shapes["a"]
+    assert len(shapes) >= 1
 
 
 def test_mesh_scale_and_origin_are_applied(cache, monkeypatch):

@@ -42,12 +42,6 @@ class FittedCapsule(NamedTuple):
     radius: float
 
 
-def capsule_volume(p0: np.ndarray, p1: np.ndarray, radius: float) -> float:
-    """The volume of one capsule: a cylinder and a ball."""
-    length = float(np.linalg.norm(np.asarray(p1) - np.asarray(p0)))
-    return math.pi * radius**2 * (length + 4.0 / 3.0 * radius)
-
-
 def segment_distances(points: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
     """(n,) exact distances of `points` (n, 3) from the segment `p0`-`p1`."""
     axis = p1 - p0
@@ -55,16 +49,6 @@ def segment_distances(points: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.
     t = np.zeros(len(points)) if length2 == 0.0 else np.clip((points - p0) @ axis / length2,
                                                                  0.0, 1.0)
     return np.linalg.norm(points - (p0 + t[:, None] * axis), axis=1)
-
-
-def hull_volume(points: np.ndarray) -> float:
-    """The volume of the convex hull of `points` (n, 3); 0 where the points are flat."""
-    from scipy.spatial import ConvexHull, QhullError
-
-    try:
-        return float(ConvexHull(points).volume)
-    except (QhullError, ValueError):
-        return 0.0
 
 
 def fit_capsules(points: np.ndarray, max_capsules: int = MAX_CAPSULES) -> list[FittedCapsule]:

@@ -478,7 +478,11 @@ class Model:
         """
         out = set()
         for pair in pairs:
-            first, second = pair
+            try:
+                first, second = pair
+            except (TypeError, ValueError):
+                raise ModelError(f"a disabled collision pair must be two frame names, got "
+                                 f"{pair!r}") from None
             for name in pair:
                 if name not in self._index:
                     raise ModelError(f"disabled collision pair {tuple(pair)}: unknown frame "
