@@ -70,7 +70,8 @@ _DEEPER_WEIGHT = 1e-3
 _GOAL_WEIGHT = 100.0  # weight of the goal points in every fit once FABRIK slows down
 _SLOW = 0.8  # an iteration keeping more than this fraction of the cost is slow
 _MARGIN = 0.01  # [rad] the most a DOF fit stays inside a limit
-_SWEEPS = 3  # DOF-by-DOF sweeps of a pivot with several DOFs
+_SWEEPS = 3  # DOF-by-DOF sweeps of a pivot with several DOFs, at most
+_SETTLED = 1e-6  # [rad] a sweep moving no DOF more than this ends them
 _SAME_WAY = 0.9  # cosine between successive steps above which a step is stretched
 _STRETCHES = (2.0, 4.0, 8.0, 16.0, 32.0, 64.0)
 _COINCIDENT = 1e-9  # points nearer than this times the model's length are one place
@@ -330,19 +331,29 @@ class _Fabrik:
         q = state.q.copy()
         cols = [u.column for u in units]
         axes, points = state.col_axis[cols], state.col_point[cols]
+        wb = w[:, None] * b
         for _ in range(_SWEEPS if len(units) > 1 else 1):
+            moved = 0.0
             for i, unit in enumerate(units):
-                c = unit.coord
-                corr = correlation(a - points[i], b - points[i], w)
-                new = nearest_angle(q[c], q[c] + hinge_angle(axes[i], corr), lower[c], upper[c])
-                if upper[c] - lower[c] > 4.0 * margin:
-                    new = min(max(new, lower[c] + margin), upper[c] - margin)
-                turn = axis_angle_matrix(axes[i], new - q[c])
+                c, lo, hi = unit.coord, float(lower[unit.coord]), float(upper[unit.coord])
+                point = points[i]
+                corr = (a - point).T @ (wb - np.outer(w, point))
+                now = float(q[c])
+                new = nearest_angle(now, now + hinge_angle(axes[i], corr), lo, hi)
+                if hi - lo > 4.0 * margin:
+                    new = min(max(new, lo + margin), hi - margin)
+                if new == now:
+                    continue
+                turn = axis_angle_matrix(axes[i], new - now)
                 q[c] = new
-                # the units inside this one, and the points, turn with it
-                a = (a - points[i]) @ turn.T + points[i]
-                axes[:i] = axes[:i] @ turn.T
-                points[:i] = (points[:i] - points[i]) @ turn.T + points[i]
+                moved = max(moved, abs(new - now))
+                # the points, and the units inside this one, turn with it
+                a = (a - point) @ turn.T + point
+                if i:
+                    axes[:i] = axes[:i] @ turn.T
+                    points[:i] = (points[:i] - point) @ turn.T + point
+            if moved < _SETTLED:
+                break
         return q
 
     def _stretch(self, start: State, state: State, deadline: float) -> State:
