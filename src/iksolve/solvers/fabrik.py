@@ -25,8 +25,8 @@ together. A link is the body a pivot's joints move, up to the next pivots. One i
 Three rules keep the iteration from stalling short of the goals. Once an iteration removes
 less than a fifth of the cost, the rest of the attempt weighs the goal points 100 in every
 fit (the FABRIK points still choose what the goals leave free), so it can stop only where
-no joint alone brings the goals nearer. A DOF fit stops min(0.01 rad, error / length) inside
-a limit: a limb resting exactly straight on its knee limit, the goal nearer than its reach,
+no joint alone brings the goals nearer. A DOF fit stops min(0.01 rad, 0.3 error / length)
+inside a limit: a limb resting exactly straight on its knee limit, the goal nearer than its reach,
 is a saddle no single joint can leave. Where two successive steps point the same way
 (cosine > 0.9) the step is stretched 2, 4, ... 64 times while the cost falls (FABRIK
 converges linearly).
@@ -70,6 +70,9 @@ _DEEPER_WEIGHT = 1e-3
 _GOAL_WEIGHT = 100.0  # weight of the goal points in every fit once FABRIK slows down
 _SLOW = 0.8  # an iteration keeping more than this fraction of the cost is slow
 _MARGIN = 0.01  # [rad] the most a DOF fit stays inside a limit
+# ... and at most this times the largest goal error over the model's length: the margin
+# fades as the goals are reached (at 1, joints held off their limits could hold the error)
+_MARGIN_GAIN = 0.3
 _SWEEPS = 3  # DOF-by-DOF sweeps of a pivot with several DOFs, at most
 _SETTLED = 1e-6  # [rad] a sweep moving no DOF more than this ends them
 _SAME_WAY = 0.9  # cosine between successive steps above which a step is stretched
@@ -327,7 +330,8 @@ class _Fabrik:
                 return q
             state = evaluate(self.model, q, self.goal_int, self.goal_flt)
             a = self.positions(state)[self.tree.below[k]]
-        margin = min(_MARGIN, float(state.errors[:, 0].max()) / self.model.characteristic_length)
+        margin = min(_MARGIN, _MARGIN_GAIN * float(state.errors[:, 0].max())
+                     / self.model.characteristic_length)
         q = state.q.copy()
         cols = [u.column for u in units]
         axes, points = state.col_axis[cols], state.col_point[cols]
