@@ -8,14 +8,14 @@ import pytest
 
 import iksolve as ik
 from ccd_reference import reference_sweep
-from iksolve.figures import arm7
+from iksolve.figures import arm7, humanoid
 from iksolve.goals import encode_goals
 from iksolve.kernels import ccd as kernel_ccd
 from iksolve.solvers import STATUSES
 from iksolve.solvers.analytic import _closest_solution, solve_analytic
 from iksolve.solvers.attempts import Driver, State, evaluate, stepwise
 from iksolve.solvers.ccd import _Sweep, solve_ccd
-from iksolve.solvers.fabrik import solve_fabrik
+from iksolve.solvers.fabrik import _point_tree, solve_fabrik
 from iksolve.solvers.jacobian import goal_errors
 from iksolve.solvers.options import Options, kernel_parameters
 from iksolve.solvers.quasi_newton import solve_lbfgsb
@@ -290,6 +290,80 @@ def test_ccd_pose_goals_on_a_chain_with_a_quaternion_wrist():
     model = ball_chain()
     goal_lists = reachable(model, ["tip"], 10, seed=3, pose=True)
     assert success_rate("ccd", model, goal_lists, max_iterations=300) >= 0.9
+
+
+# ----------------------------------------------------------------- fabrik at default options
+def chain_goals(model, effectors, count, seed, base=None):
+    """Position goal lists at FK of random in-limit q; with `base`, only the chains' DOFs drawn
+    (the rest stay at the rest pose, so every goal is reachable by the chains alone)."""
+    assert model.config_size == model.dof_count  # scalar DOFs: the chain mask indexes q too
+    chains = None if base is None else np.any(
+        [model.active_dofs(tip=e, base=base) for e in effectors], axis=0)
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        q = model.random_configuration(rng)
+        if chains is not None:
+            q = np.where(chains, q, model.rest_pose())
+        fk = model.fk(q)
+        out.append([ik.Position(e, fk[e][:3, 3]) for e in effectors])
+    return out
+
+
+def fabrik_rate(model, goal_lists, **options):
+    """Fraction reached by the public solve (default options unless given), each answer honest."""
+    reached = 0
+    for goals in goal_lists:
+        result = ik.solve(model, goals, method="fabrik", **options)
+        check_honest(model, goals, result, "fabrik")
+        reached += result.success
+    return reached / len(goal_lists)
+
+
+# Measured at these seeds, new (old: the FABRIK before issue 18 item 9): arm7 40/40 (19/40),
+# one attempt 20/20 (0/20, stuck 0.09-0.5 m off), humanoid hands and feet 100/100 (93/100),
+# planar arm without restarts 40/40 (38/40), wasp 10/10 (8/10); median 13 ms a solve on
+# arm7 (640 ms), 18 ms on the humanoid (104 ms), 170 ms on the wasp (1.3 s), loaded machine.
+def test_fabrik_reaches_arm7_point_goals():
+    assert fabrik_rate(ARM, chain_goals(ARM, ["flange"], 40, seed=18)) >= 0.95
+
+
+def test_fabrik_reaches_arm7_point_goals_in_one_attempt_mostly():
+    # the fix is in the iteration, not the restarts: one attempt from the rest pose
+    assert fabrik_rate(ARM, chain_goals(ARM, ["flange"], 20, seed=19), restarts=0) >= 0.9
+
+
+def test_fabrik_reaches_humanoid_hands_and_feet():
+    human = humanoid()
+    goal_lists = [(goals, base) for effector, base, seed in (
+        ("hand_l", "chest", 1), ("hand_r", None, 2), ("ankle_l", "pelvis", 3),
+        ("toe_r", "pelvis", 4)) for goals in chain_goals(human, [effector], 25, seed, base)]
+    reached = 0
+    for goals, base in goal_lists:
+        result = ik.solve(human, goals, method="fabrik", base=base)
+        check_honest(human, goals, result, "fabrik")
+        reached += result.success
+    assert reached >= 99
+
+
+def test_fabrik_reaches_a_limited_planar_arm_without_restarts():
+    model = planar_arm()
+    assert fabrik_rate(model, chain_goals(model, ["tip"], 40, seed=20), restarts=0) >= 0.95
+
+
+def test_fabrik_reaches_the_wasp_s_six_feet_at_once(shared_data):
+    wasp = ik.load(shared_data / "skel" / "wasp.skel")
+    feet = [n for n in wasp.joint_names if n.startswith("knee")]
+    assert fabrik_rate(wasp, chain_goals(wasp, feet, 10, seed=21)) >= 0.9
+
+
+def test_fabrik_groups_the_arm7_joints_that_share_a_pivot_or_twist_about_their_bone():
+    goal_int, goal_flt = encode_goals(ARM, [ik.Position("flange", (0.4, 0.1, 0.5))])
+    tree = _point_tree(ARM, goal_int, goal_flt, ARM.rest_pose(), np.ones(ARM.dof_count))
+    assert [ARM.joint_names[j] for j in tree.pivots] == ["link1", "link3", "link4", "link5"]
+    # joints 1-2 share the shoulder, 5-6 the wrist; 7 turns the flange about itself only
+    assert [sorted(u.coord for u in units) for units in tree.units] == [[0, 1], [2], [3], [4, 5]]
+    assert list(tree.parent) == [-1, 0, 1, 2, 3]
 
 
 def test_lbfgsb_pose_goals_on_the_7dof_arm():
