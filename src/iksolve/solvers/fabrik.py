@@ -3,9 +3,10 @@
 The points are the pivots (world origins of the joints that bend: a free rotational DOF that
 moves a goal effector) and one point per goal (its effector point); each point hangs from
 the nearest pivot above it. A joint that sits on its parent pivot (the Panda's joints 1-2
-and 5-6) or moves none of the points hanging from it (a twist about its own bone, the Panda's
-joint 7) is no pivot: it joins its parent's, whose fit turns the joints of the group
-together. A link is the body a pivot's joints move, up to the next pivots. One iteration:
+and 5-6), or moves none of the points hanging from it (a twist about its own bone), is no
+pivot: it joins its parent's, whose fit turns the joints of the group together. A joint
+whose only points are goals lying on its axes (the Panda's joint 7) moves no goal and is
+left out. A link is the body a pivot's joints move, up to the next pivots. One iteration:
 
 1. backward, tip to root, on rigid motions of the links: a goal's link moves so its point
    lies on the target and the points above stay as near as they are (the best rotation
@@ -22,14 +23,14 @@ together. A link is the body a pivot's joints move, up to the next pivots. One i
    nearest), then DOF by DOF where a limit clamped it; hinges and groups go DOF by DOF (the
    closed-form best angle about each moved axis, up to three sweeps), within the limits.
 
-Three rules keep the iteration from stalling short of the goals. Once an iteration removes
+Three rules keep an attempt from stalling short of the goals. Once an iteration removes
 less than a fifth of the cost, the rest of the attempt weighs the goal points 100 in every
-fit (the FABRIK points still choose what the goals leave free), so it can stop only where
-no joint alone brings the goals nearer. A DOF fit stops min(0.01 rad, 0.3 error / length)
-inside a limit: a limb resting exactly straight on its knee limit, the goal nearer than its reach,
-is a saddle no single joint can leave. Where two successive steps point the same way
-(cosine > 0.9) the step is stretched 2, 4, ... 64 times while the cost falls (FABRIK
-converges linearly).
+fit (the FABRIK points still choose what the goals leave free): FABRIK's fixed points need
+not be the goals' local minima, these nearly are. A DOF fit stays min(0.01 rad, 0.3 error /
+length) inside a limit: a limb resting exactly straight on its knee limit, the goal nearer
+than its reach, is a saddle no single joint can leave. Where two successive steps point the
+same way (cosine > 0.9) the step is stretched 2, 4, ... 64 times while the cost falls
+(FABRIK converges linearly).
 
 The returned q is the truth: errors and success are measured by forward kinematics at q,
 never on the FABRIK points. Translational DOFs (a `Free` root, a `Prismatic`) are not FABRIK
@@ -111,7 +112,8 @@ def _point_tree(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np
 
     Locked DOFs (lower == upper) are no units. Bottom-up, a joint whose only points are goals
     it cannot move (they lie on its axes) is left out; a joint that is its parent pivot's
-    only child and sits on it, or moves none of its own points, joins the parent's group.
+    only child and sits on it, or moves none of its own points, joins the parent's group
+    (not a quaternion joint, whose best rotation is taken at once).
     """
     moves = goal_moves(model, goal_int)
     lower, upper = model.lower, model.upper
@@ -134,7 +136,8 @@ def _point_tree(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np
         kids = np.flatnonzero(alive & (parent == k))
         a = parent[k]
         turns_kids = _moves(state, units[k], x[kids], near)
-        if not turns_kids and (kids >= nb).all():
+        if not turns_kids and (kids >= nb).all() and all(
+                _rigid(model, scale, pivots[k], int(goal_int[g - nb, 1])) for g in kids):
             parent[kids] = a  # it turns its goals about themselves only
         elif (a >= 0 and list(np.flatnonzero(alive & (parent == a))) == [k]
               and all(u.kind != QUATERNION for u in units[a] + units[k])
@@ -152,10 +155,9 @@ def _point_tree(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np
     units = [list(reversed(units[k])) for k in kept]
     ball = [isinstance(model.nodes[j].joint, jt.Ball) and len(u) == 3
             for j, u in zip(pivots, units, strict=True)]
-    everything = np.ones(parent.size, dtype=bool)
     return _Tree(pivots, units, ball, parent,
                  [np.flatnonzero(parent == k) for k in range(parent.size)],
-                 [_alive_below(parent, everything, k) for k in range(len(pivots))],
+                 [_all_below(parent, k) for k in range(len(pivots))],
                  [_chain_above(parent, k) for k in range(parent.size)])
 
 
@@ -166,11 +168,23 @@ def _pivot_above(model: Model, frame: int, pivot_of: dict[int, int]) -> int:
     return pivot_of.get(frame, -1)
 
 
-def _alive_below(parent: np.ndarray, alive: np.ndarray, k: int) -> np.ndarray:
-    """Indices (sorted) of the alive points below point k."""
+def _rigid(model: Model, scale: np.ndarray, top: int, frame: int) -> bool:
+    """True when nothing moves `frame` relative to its ancestor `top` (no slide, no mimic)."""
+    while frame != top:
+        node = model.nodes[frame]
+        if isinstance(node.joint, jt.Mimic) or any(
+                u.kind == TRANSLATION and model.lower[u.coord] < model.upper[u.coord]
+                for u in joint_units(model, frame, scale)):
+            return False
+        frame = node.parent
+    return True
+
+
+def _all_below(parent: np.ndarray, k: int) -> np.ndarray:
+    """Indices (sorted) of the points below point k."""
     out, todo = [], [k]
     while todo:
-        kids = np.flatnonzero(alive & (parent == todo.pop()))
+        kids = np.flatnonzero(parent == todo.pop())
         out += kids.tolist()
         todo += kids.tolist()
     return np.array(sorted(out), dtype=np.int64)
@@ -384,7 +398,7 @@ def solve_fabrik(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: n
                  options: Options, scale: np.ndarray) -> Result:
     """FABRIK for Position goals on chains and trees with several effectors.
 
-    See the module docstring for the point model and the mapping back to joint values.
+    See the module docstring for the point tree and the two passes in joint space.
     Stops within tolerance (measured at q), after `stall_iterations` iterations without
     progress ("local_minimum"), at `max_iterations` or the time limit; then restarts as
     the attempt driver draws them (frozen DOFs kept at q0). The best q seen is returned.
