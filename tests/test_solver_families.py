@@ -149,8 +149,8 @@ def success_rate(method, model, goal_lists, **options):
 # ----------------------------------------------------------------- success-rate floors
 # Measured (seed 7, max_iterations=200, restarts=5), in order, with the restarts drawn from
 # `restart_stream` (from default_rng(seed) before, when fabrik on the tree made 0.95):
-# 0.97, 0.95, 0.9, 1.0, 1.0, 0.97, 1.0, 0.8, 1.0, 1.0 (fabrik on the tree with goal seeds
-# 8, 9, 10: 0.9, 0.95, 0.95).
+# 0.97, 0.95, 0.9, 1.0, 1.0, then fabrik 1.0 on all five, and on the tree with goal seeds 8,
+# 9, 10 (before issue 18 item 9: 0.97, 1.0, 0.8, 1.0, 1.0; on the tree 0.9, 0.95, 0.95).
 @pytest.mark.parametrize(("method", "model", "effectors", "count", "floor"), [
     ("ccd", planar_arm(), ["tip"], 30, 0.9),
     ("ccd", ARM, ["flange"], 20, 0.9),
@@ -159,7 +159,7 @@ def success_rate(method, model, goal_lists, **options):
     ("ccd", slide_and_mimic_chain(), ["tip"], 10, 0.9),
     ("fabrik", planar_arm(), ["tip"], 30, 0.95),
     ("fabrik", ball_chain(), ["tip"], 30, 0.95),
-    ("fabrik", two_arm_tree(), ["hand_l", "hand_r"], 20, 0.75),
+    ("fabrik", two_arm_tree(), ["hand_l", "hand_r"], 20, 0.9),
     ("fabrik", legs_on_a_quaternion_root(), ["foot_l", "foot_r"], 10, 0.9),
     ("fabrik", legs_on_a_free_root(), ["foot_l", "foot_r"], 10, 0.9),
 ])
