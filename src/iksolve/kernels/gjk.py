@@ -35,7 +35,7 @@ from .vec3 import (
 )
 
 _GJK_STEPS = 128
-_GJK_TOL = 1e-12  # x scale: GJK's duality gap at which it stops, and the overlap test
+_GJK_TOL = 1e-10  # x scale: GJK's duality gap at which it stops, and the overlap test
 _NEAR = 1e-6  # x scale: nearer than this, an unconverged GJK hands over to EPA
 _EPA_VERTICES = 128
 _EPA_FACES = 2 * _EPA_VERTICES
@@ -116,15 +116,14 @@ def write_answer(out: np.ndarray, d: float, pa: Vec, pb: Vec, normal: Vec) -> No
 def _triangle(a: Vec, b: Vec, c: Vec) -> tuple[float, float, float]:
     """Barycentric weights of the point of triangle abc nearest the origin.
 
-    The nearest of the foot of the origin on the plane (when inside the triangle) and the
-    nearest points of the edges. The foot comes from the normal ab x ac and its weights
-    from the sub-triangles' areas, which stay accurate for slivers far from the origin
-    (the normal equations of the edge vectors lose twice the digits).
+    The foot of the origin on the plane when inside the triangle, else the nearest of the
+    edges' nearest points. The foot comes from the normal ab x ac and its weights from the
+    sub-triangles' areas, which stay accurate for slivers far from the origin (the normal
+    equations of the edge vectors lose twice the digits).
     """
     ab, ac, bc = sub(b, a), sub(c, a), sub(c, b)
     g11, g22 = dot(ab, ab), dot(ac, ac)
     r1, r2 = -dot(a, ab), -dot(a, ac)
-    best, weights = np.inf, (1.0, 0.0, 0.0)
     normal = cross(ab, ac)
     area2 = dot(normal, normal)
     if area2 > 0.0:
@@ -133,11 +132,10 @@ def _triangle(a: Vec, b: Vec, c: Vec) -> tuple[float, float, float]:
         lb = dot(cross(sub(c, p), sub(a, p)), normal) / area2
         lc = 1.0 - la - lb
         if la >= 0.0 and lb >= 0.0 and lc >= 0.0:
-            best, weights = dot(p, p), (la, lb, lc)
+            return la, lb, lc
     s = min(max(r1 / g11, 0.0), 1.0) if g11 > 0.0 else 0.0
     p = madd(a, s, ab)
-    if dot(p, p) < best:
-        best, weights = dot(p, p), (1.0 - s, s, 0.0)
+    best, weights = dot(p, p), (1.0 - s, s, 0.0)
     t = min(max(r2 / g22, 0.0), 1.0) if g22 > 0.0 else 0.0
     p = madd(a, t, ac)
     if dot(p, p) < best:
@@ -182,8 +180,8 @@ def _nearest(W: np.ndarray, lam: np.ndarray, n: int) -> int:
         lam[0], lam[1], lam[2] = _triangle(_w(W, 0), _w(W, 1), _w(W, 2))
         return _keep(W, lam, 3)
     best, face, weights = np.inf, (0, 1, 2), (1.0, 0.0, 0.0)
-    for f in range(4):
-        i, j, k, m = _TETRAHEDRON[f]
+    for f in range(1, 4):  # the faces through the newest corner, 3: the origin is beyond
+        i, j, k, m = _TETRAHEDRON[f]  # face 0 (the last triangle, foot inside) toward it
         a, b, c = _w(W, i), _w(W, j), _w(W, k)
         normal = cross(sub(b, a), sub(c, a))
         if -dot(normal, a) * dot(normal, sub(_w(W, m), a)) > 0.0:
@@ -428,9 +426,8 @@ def _epa(kind_a: int, row_a: np.ndarray, kind_b: int, row_b: np.ndarray, scale: 
         pb = core_support(kind_b, row_b, normal, 0.0)
         write_answer(out, dot(m, sub(pb, pa)), pa, pb, m)
         return True
-    best = _holding_foot(V, F, FN, alive, nf, best, tol)
-    nearest, normal = FN[best, 3], (FN[best, 0], FN[best, 1], FN[best, 2])
-    i, j, k = F[best, 0], F[best, 1], F[best, 2]
+    holder = _holding_foot(V, F, FN, alive, nf, best, tol)
+    i, j, k = F[holder, 0], F[holder, 1], F[holder, 2]
     foot = mul(nearest, normal)
     la, lb, lc = _triangle(sub(_w(V, i), foot), sub(_w(V, j), foot), sub(_w(V, k), foot))
     pa = madd(madd(mul(la, _a(V, i)), lb, _a(V, j)), lc, _a(V, k))
