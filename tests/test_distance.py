@@ -34,8 +34,8 @@ from iksolve.kernels.layout import BOX, CAPSULE, CYLINDER, HALF_SPACE, SPHERE
 PAIRS = [(ka, kb) for ka, kb in itertools.combinations_with_replacement(range(5), 2)
          if (ka, kb) != (HALF_SPACE, HALF_SPACE)]
 ITERATIVE = {(BOX, BOX), (BOX, CYLINDER), (CAPSULE, CYLINDER), (CYLINDER, CYLINDER)}
-# Relative accuracy (x the pair's size): closed forms are exact to rounding; GJK / EPA stop
-# at a duality gap of 1e-12 / 1e-10 of the size, but rounding ends them near 1e-10.
+# Relative accuracy (x the pair's size and distance): closed forms are exact to rounding;
+# GJK and EPA stop at a duality gap of 1e-10 (measured: at most 4e-10).
 EXACT, ITERATED = 1e-12, 1e-8
 
 

@@ -18,7 +18,7 @@ def test_all_names_exist_and_nothing_public_is_missing():
         assert hasattr(ik, name), name
     public = {n for n in vars(ik) if not n.startswith("_")}
     modules = {"errors", "joints", "model", "kernels", "io", "figures", "cli", "goals", "solvers",
-               "camera", "demo", "plotting", "viewer", "shapes"}
+               "camera", "demo", "plotting", "viewer", "shapes", "collision"}
     assert public - set(ik.__all__) - modules == set()
 
 

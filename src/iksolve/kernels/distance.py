@@ -15,10 +15,12 @@ segments), a sphere or capsule and a box (the segment's convex piecewise-quadrat
 to the box; when it touches, the least overlap over the box's face normals and the
 segment x edge directions), sphere-cylinder, and anything against a half-space (the core's
 support point along -n). Box-box, box-cylinder, capsule-cylinder and cylinder-cylinder go
-through `iksolve.kernels.gjk`. Where the direction is not defined (coincident centres, a
-point on a segment, crossing segments) a fixed perpendicular is taken; no finite input
-gives NaN. Two half-spaces have no finite answer: `shape_distance` returns False and writes
-distance -inf, each row's origin and -n_a.
+through `iksolve.kernels.gjk`. Closed forms are exact to rounding; GJK/EPA stop at a
+duality gap of 1e-10 of the pair's scale (both sizes and the distance between origins).
+Where the direction is not defined (coincident centres, a point on a segment, crossing
+segments) a fixed perpendicular is taken; no finite input gives NaN. Two half-spaces have
+no finite answer: `shape_distance` returns False and writes distance -inf, each row's
+origin and -n_a.
 """
 
 from __future__ import annotations
