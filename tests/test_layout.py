@@ -84,13 +84,14 @@ def test_every_goal_writes_its_row_by_the_field_list(kind):
 
 @njit
 def _unpacked_copies(plan_int, plan_flt):
-    (joint_int, prim_int, col_int, scalar_q, scalar_v, quat_q, quat_v, iparams, origin,
-     prim_flt, col_mult, lower, upper, sample_lo, sample_hi, rest, scale, step_limit,
-     fparams) = layout.unpack_plan(plan_int, plan_flt)
+    (joint_int, prim_int, col_int, scalar_q, scalar_v, quat_q, quat_v, iparams, shape_int,
+     pairs, origin, prim_flt, col_mult, lower, upper, sample_lo, sample_hi, rest, scale,
+     step_limit, fparams, shape_flt) = layout.unpack_plan(plan_int, plan_flt)
     return (joint_int.copy(), prim_int.copy(), col_int.copy(), scalar_q.copy(),
-            scalar_v.copy(), quat_q.copy(), quat_v.copy(), iparams.copy(), origin.copy(),
-            prim_flt.copy(), col_mult.copy(), lower.copy(), upper.copy(), sample_lo.copy(),
-            sample_hi.copy(), rest.copy(), scale.copy(), step_limit.copy(), fparams.copy())
+            scalar_v.copy(), quat_q.copy(), quat_v.copy(), iparams.copy(), shape_int.copy(),
+            pairs.copy(), origin.copy(), prim_flt.copy(), col_mult.copy(), lower.copy(),
+            upper.copy(), sample_lo.copy(), sample_hi.copy(), rest.copy(), scale.copy(),
+            step_limit.copy(), fparams.copy(), shape_flt.copy())
 
 
 def test_the_packed_plan_unpacks_in_compiled_code_to_every_field():
@@ -99,7 +100,8 @@ def test_the_packed_plan_unpacks_in_compiled_code_to_every_field():
               "scalar_v": (5,), "quat_q": (2,), "quat_v": (2,), "iparams": (7,),
               "origin": (4, 4, 4), "prim_flt": (6, 5), "col_mult": (3,), "lower": (13,),
               "upper": (13,), "sample_lo": (13,), "sample_hi": (13,), "rest": (13,),
-              "scale": (11,), "step_limit": (11,), "fparams": (12,)}
+              "scale": (11,), "step_limit": (11,), "fparams": (12,), "shape_int": (3, 2),
+              "pairs": (4, 2), "shape_flt": (3, layout.SHAPE_FLOATS + 1)}
     arrays = {name: (rng.integers(0, 1000, shape) if name in dict(layout.PLAN_INTS)
                      else rng.normal(size=shape)) for name, shape in shapes.items()}
     plan_int, plan_flt = layout.pack_plan(arrays)
@@ -120,4 +122,4 @@ def test_a_real_plan_carries_the_options_by_name():
     assert ints["method"] == layout.LM and ints["max_iterations"] == 17 and ints["seed"] == 4
     copies = _unpacked_copies(*plan.packed[:2])
     assert np.array_equal(copies[0], model._joint_int)
-    assert np.array_equal(copies[7], iparams) and np.array_equal(copies[-1], fparams)
+    assert np.array_equal(copies[7], iparams) and np.array_equal(copies[-2], fparams)

@@ -24,6 +24,7 @@ from .joints import (
 from .model import Model, ModelBuilder, Node
 from .shapes import Box, Capsule, Cylinder, HalfSpace, Shape, Sphere
 from .solvers import BatchResult, Options, Result, Solver, solve, solve_batch
+from .solvers.collision import distances
 from .solvers.nonlinear import NonlinearResult, solve_nonlinear
 
 __version__ = "0.1.0"
@@ -78,4 +79,5 @@ __all__ = [
     "HalfSpace",
     "Shape",
     "Sphere",
+    "distances",
 ]

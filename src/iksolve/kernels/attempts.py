@@ -15,7 +15,8 @@ just reported is the best of the solve so far (the family keeps it). It owns eve
   (its best cost fell by `PLATEAU_DROP` within the last `CLOSING_STEPS` steps: then it goes
   on, up to ``max_attempt_iterations``), or at the time limit; the
   time limit and ``max_total_iterations`` (steps over all attempts) end the solve;
-- the best state is the one within tolerance, else the one of lowest cost (`better`);
+- the best state is the one within tolerance, else a collision-free one (every checked pair
+  at least the margin apart), else the one of lowest cost (`better`);
 - the solve's status is its best attempt's, or time_limit when time ran out first, and
   converged exactly when the answer is within tolerance (`final_status`).
 
@@ -82,9 +83,18 @@ def converged(errors: np.ndarray, goal_flt: np.ndarray, tol: float, angle_tol: f
 
 
 @njit(cache=True, inline="always")
-def better(done: bool, cost: float, best_done: bool, best_cost: float) -> bool:
-    """True when a state beats the best: within tolerance where the best is not, else cheaper."""
-    return (done and not best_done) or (done == best_done and cost < best_cost)
+def better(done: bool, free: bool, cost: float, best_done: bool, best_free: bool,
+           best_cost: float) -> bool:
+    """True when a state beats the best.
+
+    Within tolerance where the best is not; else free of collisions where the best is not;
+    else cheaper.
+    """
+    if done != best_done:
+        return done
+    if free != best_free:
+        return free
+    return cost < best_cost
 
 
 @njit(cache=True, inline="always")
@@ -107,8 +117,8 @@ def lm_damping(damping_sq: float, cost: float, trial_cost: float) -> tuple[bool,
 @njit(cache=True, inline="always")
 def begin() -> DriverState:
     """The driver at the start of a solve: no attempt made yet, the clock started."""
-    return DriverState(0, 0, 0, 0, 0, MAX_ITERATIONS, False, -1, False, monotonic_seconds(),
-                       0.0, 0.0, np.inf)
+    return DriverState(0, 0, 0, 0, 0, MAX_ITERATIONS, False, False, -1, False,
+                       monotonic_seconds(), 0.0, 0.0, np.inf)
 
 
 @njit(cache=True, inline="always")
@@ -119,13 +129,15 @@ def _out_of_time(d: DriverState, fparams: np.ndarray) -> bool:
 
 @njit(cache=True, inline="always")
 def _reported(d: DriverState, steps: int, total: int, stall: int, since_best: int,
-              cost: float, attempt_best: float, done: bool) -> tuple[DriverState, bool]:
+              cost: float, attempt_best: float, done: bool,
+              free: bool) -> tuple[DriverState, bool]:
     """The driver after a state was reported, and whether that state is now the best."""
-    keep = d.best_attempt < 0 or better(done, cost, d.best_done, d.best_cost)
+    keep = d.best_attempt < 0 or better(done, free, cost, d.best_done, d.best_free,
+                                        d.best_cost)
     return DriverState(d.attempt, steps, total, stall, since_best, d.best_status,
-                       done if keep else d.best_done, d.attempt if keep else d.best_attempt,
-                       d.out_of_time, d.t_start, cost, attempt_best,
-                       cost if keep else d.best_cost), keep
+                       done if keep else d.best_done, free if keep else d.best_free,
+                       d.attempt if keep else d.best_attempt, d.out_of_time, d.t_start, cost,
+                       attempt_best, cost if keep else d.best_cost), keep
 
 
 @njit(cache=True, inline="always")
@@ -143,18 +155,19 @@ def end_attempt(d: DriverState, fparams: np.ndarray, iparams: np.ndarray,
     more = (status != CONVERGED and not out_of_time and d.attempt < iparams[I_RESTARTS]
             and (budget <= 0 or d.total < budget))
     return DriverState(d.attempt + 1 if more else d.attempt, d.steps, d.total, d.stall,
-                       d.since_best, best_status, d.best_done, d.best_attempt, out_of_time,
-                       d.t_start, d.cost, d.attempt_best, d.best_cost), RESTART if more else STOP
+                       d.since_best, best_status, d.best_done, d.best_free, d.best_attempt,
+                       out_of_time, d.t_start, d.cost, d.attempt_best,
+                       d.best_cost), RESTART if more else STOP
 
 
 @njit(cache=True, inline="always")
 def started(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: float,
-            done: bool) -> tuple[DriverState, int, bool]:
-    """An attempt's start was evaluated (its cost, within tolerance).
+            done: bool, free: bool) -> tuple[DriverState, int, bool]:
+    """An attempt's start was evaluated (its cost, within tolerance, collision-free).
 
     Returns the driver, its answer, and whether to keep that start as the best state.
     """
-    d, keep = _reported(d, 0, d.total, 0, 0, cost, cost, done)
+    d, keep = _reported(d, 0, d.total, 0, 0, cost, cost, done, free)
     if done:
         d, answer = end_attempt(d, fparams, iparams, CONVERGED)
     elif _out_of_time(d, fparams):
@@ -166,13 +179,14 @@ def started(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: floa
 
 @njit(cache=True, inline="always")
 def stepped(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: float,
-            done: bool, accepted: bool, pushing: bool, stuck: bool
+            done: bool, free: bool, accepted: bool, pushing: bool, stuck: bool
             ) -> tuple[DriverState, int, bool]:
     """A step was taken: the driver, its answer, and whether to keep the state it left.
 
     Args:
         cost: the cost after the step (the state's, unchanged when the step was refused).
-        done: that state is within tolerance.
+        done: that state is within tolerance (and collision-free).
+        free: that state keeps every checked collision pair at the margin (True: none).
         accepted: the family took the step (False: it refused the trial).
         pushing: a DOF pushed against a limit in this step (the plateau rule's shorter wait).
         stuck: after this step the family can make no further progress (lm's damping past
@@ -190,7 +204,7 @@ def stepped(d: DriverState, fparams: np.ndarray, iparams: np.ndarray, cost: floa
     if pushing and plateau > PLATEAU_STEPS_PUSHING:
         plateau = PLATEAU_STEPS_PUSHING
     d, keep = _reported(d, d.steps + 1, d.total + 1, stall, since_best, cost, attempt_best,
-                        done)
+                        done, free)
     answer = STEP
     if done:
         d, answer = end_attempt(d, fparams, iparams, CONVERGED)

@@ -4,7 +4,8 @@ Each row i solves the same goal kinds with its own goal floats ``goal_flts[i]`` 
 ``q0s[i]`` through `iksolve.kernels.solve.solve` (seed ``seed + i``, so answers do not
 depend on thread scheduling). ``model`` is the tuple of `solve`'s model arrays, from
 ``joint_int`` to ``upper``; ``search`` the tuple ``(sample_lo, sample_hi, seed_q,
-seed_frames, rest, scale, step_limit)``. Per row, ``info[i]`` = status, iterations, restarts
+seed_frames, rest, scale, step_limit, shape_int, shape_flt, pairs)`` (the last three the
+collision tables, `iksolve.kernels.collision`). Per row, ``info[i]`` = status, iterations, restarts
 and 1 when the answer meets the tolerances, and ``errors[i]`` = largest position and angle
 error of the answer.
 """
@@ -24,16 +25,18 @@ def _solve_row(i, q0, model, search, goal_int, goal_flts, fparams, iparams, q_ou
     """Solve row i from q0 into q_out[i]; fill info[i] and errors[i]."""
     joint_int, origin, prim_int, prim_flt, col_int, col_mult = model[:6]
     scalar_q, scalar_v, quat_q, quat_v, lower, upper = model[6:]
-    sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit = search
+    (sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit, shape_int, shape_flt,
+     pairs) = search
     params = iparams.copy()
     params[I_SEED] = iparams[I_SEED] + i
     row_info = np.zeros(INFO_SIZE, dtype=np.int64)
     no_history = np.empty((0, 3))
     per_goal = np.empty((goal_int.shape[0], 2))
+    least = np.empty(1)
     solve(q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult, scalar_q, scalar_v,
           quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q, seed_frames, rest, scale,
-          step_limit, goal_int, goal_flts[i], fparams, params, q_out[i], no_history,
-          row_info, per_goal)
+          step_limit, shape_int, shape_flt, pairs, goal_int, goal_flts[i], fparams, params,
+          q_out[i], no_history, row_info, per_goal, least)
     info[i, 0] = row_info[N_STATUS]
     info[i, 1] = row_info[N_ITERATIONS]
     info[i, 2] = row_info[N_RESTARTS]

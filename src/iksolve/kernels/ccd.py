@@ -212,8 +212,8 @@ def ccd_attempt(state: tuple[np.ndarray, ...], problem: tuple[np.ndarray, ...],
             history[rows, 1], history[rows, 2] = max_errors(errors)
             rows += 1
         drive, action, keep = stepped(drive, fparams, iparams, cost,
-                                      converged(errors, goal_flt, tol, angle_tol), True, False,
-                                      False)
+                                      converged(errors, goal_flt, tol, angle_tol), True, True,
+                                      False, False)
         if keep:
             best_q, best_world, best_axis, best_point, best_residual, best_errors = best
             best_q[:], best_world[:], best_axis[:] = q, world, col_axis

@@ -121,10 +121,13 @@ FLOAT_PARAMS = (
     ("sdls_gamma", 1),  # SDLS's largest joint change per step [rad]
     ("target_clamp", 1),  # largest position error a step aims to remove [units], inf: off
     ("seed_turn", 1),  # what a squared angle counts for against squared distances [units^2]
+    ("margin", 1),  # the least distance every checked collision pair keeps [units]
+    ("influence", 1),  # pairs closer than this are measured and may shape a step [units]
 )
 _FLOATS = _starts(FLOAT_PARAMS)
 (F_TOL, F_ANGLE_TOL, F_STEP_ROT, F_STEP_TRANS, F_REST, F_DAMPING, F_TIME, F_PROGRESS,
- F_PINV_CUT, F_GAMMA, F_TARGET_CLAMP, F_SEED_TURN) = (_FLOATS[name] for name, _ in FLOAT_PARAMS)
+ F_PINV_CUT, F_GAMMA, F_TARGET_CLAMP, F_SEED_TURN, F_MARGIN, F_INFLUENCE) = (
+    _FLOATS[name] for name, _ in FLOAT_PARAMS)
 
 # iparams: integers of a compiled solve
 INT_PARAMS = (
@@ -170,6 +173,7 @@ class DriverState(NamedTuple):
     since_best: int  # steps since this attempt's best cost last fell by PLATEAU_DROP
     best_status: int  # how the attempt of the best state ended
     best_done: bool  # the best state is within tolerance
+    best_free: bool  # the best state keeps every checked collision pair at the margin
     best_attempt: int  # the attempt of the best state (-1: none yet)
     out_of_time: bool  # the time limit ended the solve
     t_start: float  # the clock when the solve began [s]
@@ -184,15 +188,16 @@ class DriverState(NamedTuple):
 # below starts, in plan_int for the integer fields and in plan_flt for the float ones, each
 # list with its end last. A field's leading extent is its size over its trailing ones.
 PLAN_INTS = (("joint_int", 5), ("prim_int", 5), ("col_int", 2), ("scalar_q", 1),
-             ("scalar_v", 1), ("quat_q", 1), ("quat_v", 1), ("iparams", 1))
+             ("scalar_v", 1), ("quat_q", 1), ("quat_v", 1), ("iparams", 1), ("shape_int", 2),
+             ("pairs", 2))
 PLAN_FLOATS = (("origin", 16), ("prim_flt", 5), ("col_mult", 1), ("lower", 1), ("upper", 1),
                ("sample_lo", 1), ("sample_hi", 1), ("rest", 1), ("scale", 1),
-               ("step_limit", 1), ("fparams", 1))
+               ("step_limit", 1), ("fparams", 1), ("shape_flt", SHAPE_FLOATS + 1))
 (P_JOINT_INT, P_PRIM_INT, P_COL_INT, P_SCALAR_Q, P_SCALAR_V, P_QUAT_Q, P_QUAT_V,
- P_IPARAMS) = range(len(PLAN_INTS))
+ P_IPARAMS, P_SHAPE_INT, P_PAIRS) = range(len(PLAN_INTS))
 (P_ORIGIN, P_PRIM_FLT, P_COL_MULT, P_LOWER, P_UPPER, P_SAMPLE_LO, P_SAMPLE_HI, P_REST,
- P_SCALE, P_STEP_LIMIT, P_FPARAMS) = range(len(PLAN_INTS) + 1,
-                                           len(PLAN_INTS) + 1 + len(PLAN_FLOATS))
+ P_SCALE, P_STEP_LIMIT, P_FPARAMS, P_SHAPE_FLT) = range(len(PLAN_INTS) + 1,
+                                                        len(PLAN_INTS) + 1 + len(PLAN_FLOATS))
 PLAN_HEADER = len(PLAN_INTS) + len(PLAN_FLOATS) + 2
 
 
@@ -253,10 +258,12 @@ def unpack_plan(plan_int: np.ndarray, plan_flt: np.ndarray) -> tuple:  # type: i
             _rows_of(plan_int, P_COL_INT), _ints_of(plan_int, P_SCALAR_Q),
             _ints_of(plan_int, P_SCALAR_V), _ints_of(plan_int, P_QUAT_Q),
             _ints_of(plan_int, P_QUAT_V), _ints_of(plan_int, P_IPARAMS),
+            _rows_of(plan_int, P_SHAPE_INT), _rows_of(plan_int, P_PAIRS),
             view_of(plan_flt, plan_int[P_ORIGIN], (frames, 4, 4)),
             _float_rows_of(plan_int, plan_flt, P_PRIM_FLT),
             _floats_of(plan_int, plan_flt, P_COL_MULT), _floats_of(plan_int, plan_flt, P_LOWER),
             _floats_of(plan_int, plan_flt, P_UPPER), _floats_of(plan_int, plan_flt, P_SAMPLE_LO),
             _floats_of(plan_int, plan_flt, P_SAMPLE_HI), _floats_of(plan_int, plan_flt, P_REST),
             _floats_of(plan_int, plan_flt, P_SCALE), _floats_of(plan_int, plan_flt, P_STEP_LIMIT),
-            _floats_of(plan_int, plan_flt, P_FPARAMS))
+            _floats_of(plan_int, plan_flt, P_FPARAMS),
+            _float_rows_of(plan_int, plan_flt, P_SHAPE_FLT))

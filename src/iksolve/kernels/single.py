@@ -55,37 +55,41 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
                  seed_q: np.ndarray, seed_frames: np.ndarray, goal_int: np.ndarray,
                  goal_flt: np.ndarray, out: np.ndarray
                  ) -> tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float,
-                            float]:
+                            float, float]:
     """`solve` from q0 (nq,) with the packed plan into ``out`` (module docstring).
 
     Returns the history (rows, 3) when it has more than `HISTORY_KEPT` rows (None when
     ``out`` holds it), status (CONVERGED exactly when the answer meets the tolerances, as
     `_solve_in` sets it), iterations, restarts used, history rows, singular, success, the
-    largest position and angle error over the goals (0 where none applies), and the wall
-    time [s] from this call's start to its answer.
+    largest position and angle error over the goals (0 where none applies), the least
+    collision pair distance (inf: no pairs), and the wall time [s] from this call's start
+    to its answer.
     """
     t_start = monotonic_seconds()
     # unmanaged first: every view and slice below is then free of reference counting
     q0, plan_int, plan_flt = unmanaged(q0), unmanaged(plan_int), unmanaged(plan_flt)
     seed_q, seed_frames = unmanaged(seed_q), unmanaged(seed_frames)
     goal_int, goal_flt, out = unmanaged(goal_int), unmanaged(goal_flt), unmanaged(out)
-    (joint_int, prim_int, col_int, scalar_q, scalar_v, quat_q, quat_v, iparams, origin,
-     prim_flt, col_mult, lower, upper, sample_lo, sample_hi, rest, scale, step_limit,
-     fparams) = unpack_plan(plan_int, plan_flt)
+    (joint_int, prim_int, col_int, scalar_q, scalar_v, quat_q, quat_v, iparams, shape_int,
+     pairs, origin, prim_flt, col_mult, lower, upper, sample_lo, sample_hi, rest, scale,
+     step_limit, fparams, shape_flt) = unpack_plan(plan_int, plan_flt)
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
     ng = goal_int.shape[0]
     # every step of every attempt, one of them closing in up to its cap, up to HISTORY_CAP
     room = min((iparams[I_MAX_ITER] + 1) * (iparams[I_RESTARTS] + 1)
                + iparams[I_MAX_ATTEMPT] - iparams[I_MAX_ITER], HISTORY_CAP)
-    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, 3 * room, INFO_SIZE)
+    ints, pool, at = buffers(goal_int, nq, nv, nj, nc, shape_int.shape[0], pairs.shape[0],
+                             3 * room + 1, INFO_SIZE)
     info = ints[ints.shape[0] - INFO_SIZE:]
     errors_out = view_of(out, nq, (ng, 2))
     history = view_of(pool, at, (room, 3))
+    least = view_of(pool, at + 3 * room, (1,))
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
-              seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams,
-              out[:nq], history, info, errors_out)
+              seed_frames, rest, scale, step_limit, shape_int, shape_flt, pairs, goal_int,
+              goal_flt, fparams, iparams, out[:nq], history, info, errors_out, least)
     position, angle = max_errors(errors_out)
+    least_distance = least[0]  # read while the pool is alive: its views are not counted
     rows = info[N_HISTORY]
     long_history = None
     if rows <= HISTORY_KEPT:
@@ -95,5 +99,5 @@ def solve_packed(q0: np.ndarray, plan_int: np.ndarray, plan_flt: np.ndarray,
     else:
         long_history = pool[at:at + 3 * rows].copy()  # a counted copy, handed to Python
     return (long_history, info[N_STATUS], info[N_ITERATIONS], info[N_RESTARTS], rows,
-            info[N_SINGULAR] == 1, info[N_SUCCESS] == 1, position, angle,
+            info[N_SINGULAR] == 1, info[N_SUCCESS] == 1, position, angle, least_distance,
             monotonic_seconds() - t_start)

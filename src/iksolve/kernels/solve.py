@@ -26,6 +26,14 @@ from .attempts import (
     started,
     stepped,
 )
+from .collision import (
+    C_FRAME,
+    R_DISTANCE,
+    RESULT_SIZE,
+    distance_row,
+    pair_distances,
+    place_shapes,
+)
 from .goals import evaluate_goals, goal_jacobian
 from .kinematics import difference, forward_kinematics, integrate
 from .layout import (
@@ -35,6 +43,8 @@ from .layout import (
     F_ANGLE_TOL,
     F_DAMPING,
     F_GAMMA,
+    F_INFLUENCE,
+    F_MARGIN,
     F_PINV_CUT,
     F_REST,
     F_SEED_TURN,
@@ -61,6 +71,7 @@ from .layout import (
     POSE,
     POSITION,
     SDLS,
+    SHAPE_FLOATS,
     TRANSPOSE,
 )
 from .steps import (
@@ -76,6 +87,9 @@ from .steps import (
 from .unmanaged import unmanaged, view_of
 
 _AT_LIMIT = 1e-12
+COLLISION_ROWS = 16  # most watched pairs a step takes into account
+COLLISION_SLACK = 0.2  # a watched pair aims at margin + this share of (influence - margin)
+COLLISION_WEIGHT = 10.0  # a watched pair's row against a goal's (weight 1)
 
 # Copies of the per-iteration kernels that Numba inlines into `solve`'s loop, where the arrays
 # they bind are unmanaged views (see `_solve_in`), so binding them costs no reference counts.
@@ -214,6 +228,24 @@ def _weigh_turns(jac: np.ndarray, e: np.ndarray, goal_int: np.ndarray, goal_flt:
 
 
 @njit(cache=True, inline="always")
+def _watch(p: int, r: int, joint_int: np.ndarray, col_int: np.ndarray, col_mult: np.ndarray,
+           col_axis: np.ndarray, col_point: np.ndarray, shape_int: np.ndarray,
+           pairs: np.ndarray, results: np.ndarray, scale: np.ndarray, aim: float,
+           jac: np.ndarray, e: np.ndarray, scratch: np.ndarray, scratch2: np.ndarray) -> None:
+    """Row r of jac (with scaled columns) and e for pair p: its distance kept at `aim`.
+
+    The row is COLLISION_WEIGHT times the distance's derivative; the residual that weight
+    times ``max(aim - d, 0)`` (one-sided: a pair beyond its aim is only held, not pulled).
+    """
+    distance_row(joint_int, col_int, col_mult, col_axis, col_point,
+                 shape_int[pairs[p, 0], C_FRAME], shape_int[pairs[p, 1], C_FRAME], results[p],
+                 scratch, scratch2, jac[r])
+    for v in range(jac.shape[1]):
+        jac[r, v] *= COLLISION_WEIGHT * scale[v]
+    e[r] = COLLISION_WEIGHT * max(aim - results[p, R_DISTANCE], 0.0)
+
+
+@njit(cache=True, inline="always")
 def _step(method: int, jac: np.ndarray, e: np.ndarray, damping_sq: float,
           fparams: np.ndarray, iparams: np.ndarray, blocks: np.ndarray, gram: np.ndarray,
           small: np.ndarray, work: np.ndarray, memory: np.ndarray, out: np.ndarray) -> bool:
@@ -251,32 +283,40 @@ def _take(pool: np.ndarray, at: int, shape: tuple) -> tuple[np.ndarray, int]:  #
 
 
 @njit(cache=True, inline="always")
-def _state_size(nj: int, nc: int, m: int, ng: int) -> int:
-    """Floats of one solve state: world, col_axis, col_point, e, errors."""
-    return nj * 16 + 2 * nc * 3 + m + ng * 2
+def _state_size(nj: int, nc: int, m: int, ng: int, ns: int, npairs: int) -> int:
+    """Floats of one solve state.
+
+    World, col_axis, col_point, e, errors, placed shapes, pair results and the least pair
+    distance.
+    """
+    return nj * 16 + 2 * nc * 3 + m + ng * 2 + ns * SHAPE_FLOATS + npairs * RESULT_SIZE + 1
 
 
 @njit(cache=True)
-def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int) -> int:
+def _pool_size(nq: int, nv: int, nj: int, nc: int, m: int, ng: int, ns: int,
+               npairs: int) -> int:
     """Floats `solve` carves its buffers from; must match the `_take` calls there."""
-    state = _state_size(nj, nc, m, ng)
-    k = min(m, nv)
-    return (2 * state + m * nv + 12 * nv + 7 * nv + 2 * nq + m + k * k + k
-            + 2 * m + 2 * nv)
+    state = _state_size(nj, nc, m, ng, ns, npairs)
+    rows = m + min(npairs, COLLISION_ROWS)
+    k = min(rows, nv)
+    return (2 * state + rows * nv + 12 * nv + 7 * nv + 2 * nq + rows + k * k + k
+            + 2 * rows + 2 * nv)
 
 
 @njit(cache=True, inline="always")
-def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int, extra: int,
-            extra_ints: int = 0) -> tuple[np.ndarray, np.ndarray, int]:
+def buffers(goal_int: np.ndarray, nq: int, nv: int, nj: int, nc: int, ns: int, npairs: int,
+            extra: int, extra_ints: int = 0) -> tuple[np.ndarray, np.ndarray, int]:
     """The integer and float buffers `_solve_in` works in, the goal rows already in the first.
 
-    The float buffer has `extra` floats more for the caller, from the offset returned; the
-    integer buffer `extra_ints` more, at its end.
+    ns, npairs: the collision tables' shapes and pairs. The float buffer has `extra` floats
+    more for the caller, from the offset returned; the integer buffer `extra_ints` more, at
+    its end.
     """
     ng = goal_int.shape[0]
-    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + extra_ints, dtype=np.int64)
+    ints = np.empty(ng + _block_count(goal_int) + 2 + 2 * nv + npairs + extra_ints,
+                    dtype=np.int64)
     _goal_rows_into(goal_int, ints[:ng + 1])  # the goal rows come first; ints[ng] = m
-    size = _pool_size(nq, nv, nj, nc, ints[ng], ng)
+    size = _pool_size(nq, nv, nj, nc, ints[ng], ng, ns, npairs)
     return ints, np.empty(size + extra), size
 
 
@@ -302,6 +342,9 @@ def solve(
     rest: np.ndarray,
     scale: np.ndarray,
     step_limit: np.ndarray,
+    shape_int: np.ndarray,
+    shape_flt: np.ndarray,
+    pairs: np.ndarray,
     goal_int: np.ndarray,
     goal_flt: np.ndarray,
     fparams: np.ndarray,
@@ -310,6 +353,7 @@ def solve(
     history: np.ndarray,
     info: np.ndarray,
     errors_out: np.ndarray,
+    least_out: np.ndarray,
 ) -> None:
     """Solve the goals from q0 (nq,); the best q goes to q_out, one row per step to history.
 
@@ -321,14 +365,19 @@ def solve(
             laid out by `Model.restart_table` (nj, 12, K); restarts start from them,
             nearest to the goals first, and draw random configurations once all K are used
             (K may be 0).
+        shape_int, shape_flt, pairs: the collision tables (`iksolve.kernels.collision`;
+            no pairs: no collision checks). A step never takes a pair deeper below
+            ``fparams[F_MARGIN]``; an answer within tolerance has every pair that far apart.
         history: (cap, 3) out: cost, max position error, max angle error per iteration.
+        least_out: (1,) out: the least distance over the pairs at the answer, measured
+            exactly (inf: no pairs).
     """
     ints, pool, _ = buffers(goal_int, q0.shape[0], scale.shape[0], joint_int.shape[0],
-                            col_int.shape[0], 0)
+                            col_int.shape[0], shape_int.shape[0], pairs.shape[0], 0)
     _solve_in(ints, pool, q0, joint_int, origin, prim_int, prim_flt, col_int, col_mult,
               scalar_q, scalar_v, quat_q, quat_v, lower, upper, sample_lo, sample_hi, seed_q,
-              seed_frames, rest, scale, step_limit, goal_int, goal_flt, fparams, iparams, q_out,
-              history, info, errors_out)
+              seed_frames, rest, scale, step_limit, shape_int, shape_flt, pairs, goal_int,
+              goal_flt, fparams, iparams, q_out, history, info, errors_out, least_out)
 
 
 @njit(cache=True)
@@ -355,6 +404,9 @@ def _solve_in(
     rest: np.ndarray,
     scale: np.ndarray,
     step_limit: np.ndarray,
+    shape_int: np.ndarray,
+    shape_flt: np.ndarray,
+    pairs: np.ndarray,
     goal_int: np.ndarray,
     goal_flt: np.ndarray,
     fparams: np.ndarray,
@@ -363,6 +415,7 @@ def _solve_in(
     history: np.ndarray,
     info: np.ndarray,
     errors_out: np.ndarray,
+    least_out: np.ndarray,
 ) -> None:
     """`solve` in the integer and float buffers its caller allocated, which outlive the call.
 
@@ -385,10 +438,13 @@ def _solve_in(
     goal_int, goal_flt = unmanaged(goal_int), unmanaged(goal_flt)
     fparams, iparams = unmanaged(fparams), unmanaged(iparams)
     q_out, history = unmanaged(q_out), unmanaged(history)
-    info, errors_out = unmanaged(info), unmanaged(errors_out)
+    info, errors_out, least_out = unmanaged(info), unmanaged(errors_out), unmanaged(least_out)
+    shape_int, shape_flt, pairs = unmanaged(shape_int), unmanaged(shape_flt), unmanaged(pairs)
     clamping = np.isfinite(fparams[F_TARGET_CLAMP])
     nq, nv, nj, nc = q0.shape[0], scale.shape[0], joint_int.shape[0], col_int.shape[0]
-    ng = goal_int.shape[0]
+    ng, ns, npairs = goal_int.shape[0], shape_int.shape[0], pairs.shape[0]
+    margin, influence = fparams[F_MARGIN], fparams[F_INFLUENCE]
+    keep_clear = margin + COLLISION_SLACK * (influence - margin)  # a watched pair's aim
     method = iparams[I_METHOD]
     tol, angle_tol = fparams[F_TOL], fparams[F_ANGLE_TOL]
     # the integer buffer: goal rows, SDLS blocks, DOF -> coordinate map, locks
@@ -402,8 +458,10 @@ def _solve_in(
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
     locked = ints[ng + nb + 2 + nv:ng + nb + 2 + 2 * nv]  # 1: at a limit it is pushed against
+    # 1: a pair a refused step took deeper below the margin (watched for the attempt)
+    forced = ints[ng + nb + 2 + 2 * nv:ng + nb + 2 + 2 * nv + npairs]
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
-    state = _state_size(nj, nc, m, ng)
+    state = _state_size(nj, nc, m, ng, ns, npairs)
     no_custom = view_of(pool, 0, (0, 4, 4))
     # current state and trial state; an accepted trial is copied over the current one
     world, at = _take(pool, 0, (nj, 4, 4))
@@ -411,28 +469,38 @@ def _solve_in(
     col_point, at = _take(pool, at, (nc, 3))
     e, at = _take(pool, at, (m,))
     errors, at = _take(pool, at, (ng, 2))
+    placed, at = _take(pool, at, (ns, SHAPE_FLOATS))
+    results, at = _take(pool, at, (npairs, RESULT_SIZE))
+    least, at = _take(pool, at, (1,))  # the least pair distance (inf: no pairs)
     t_world, at = _take(pool, at, (nj, 4, 4))
     t_axis, at = _take(pool, at, (nc, 3))
     t_point, at = _take(pool, at, (nc, 3))
     t_e, at = _take(pool, at, (m,))
     t_errors, at = _take(pool, at, (ng, 2))
+    t_placed, at = _take(pool, at, (ns, SHAPE_FLOATS))
+    t_results, at = _take(pool, at, (npairs, RESULT_SIZE))
+    t_least, at = _take(pool, at, (1,))
     q, at = _take(pool, at, (nq,))
     q_new, at = _take(pool, at, (nq,))
-    # per-iteration work
-    jac_s, at = _take(pool, at, (m, nv))  # the Jacobian with scaled / locked columns
+    # per-iteration work; below the goals' m rows, up to COLLISION_ROWS rows of watched pairs
+    extra = min(npairs, COLLISION_ROWS)
+    jac_all, at = _take(pool, at, (m + extra, nv))  # the Jacobian with scaled / locked columns
+    jac_s = jac_all[:m]
     scratch, at = _take(pool, at, (6, nv))
     scratch2, at = _take(pool, at, (6, nv))
-    e_step, at = _take(pool, at, (m,))  # the (clamped) residual a step aims at
+    e_all, at = _take(pool, at, (m + extra,))  # the (clamped) residual a step aims at
+    e_step = e_all[:m]
     dq, at = _take(pool, at, (nv,))
     step_s, at = _take(pool, at, (nv,))  # step in scaled coordinates
     to_rest, at = _take(pool, at, (nv,))
     z, at = _take(pool, at, (nv,))  # null-space pull toward rest
     # transpose's memory for its step length: J^T e, the last step, the last J^T e
     memory, at = _take(pool, at, (3, nv))
-    k = min(m, nv)
-    gram, at = _take(pool, at, (k, k))
-    small, at = _take(pool, at, (k,))
-    work, at = _take(pool, at, (2 * m + 2 * nv,))
+    k = min(m + extra, nv)
+    gram_pool, at = _take(pool, at, (k * k,))
+    small_pool, at = _take(pool, at, (k,))
+    work, at = _take(pool, at, (2 * (m + extra) + 2 * nv,))
+    least[0] = t_least[0] = np.inf
 
     seed_gap = pool[:0]  # distances to the stored configurations, from the first restart
     hist_len = 0
@@ -454,11 +522,18 @@ def _solve_in(
             _fk(q, joint_int, origin, prim_int, prim_flt, no_custom, no_custom, world,
                 col_axis, col_point)
             _evaluate(world, goal_int, goal_flt, rows, e, errors)
+            if npairs:
+                place_shapes(world, shape_int, shape_flt, placed)
+                least[0] = pair_distances(shape_int, shape_flt, placed, pairs, influence,
+                                          results)
+                forced[:] = 0
             cost = 0.5 * dot(e, e)
             damping_sq = fparams[F_DAMPING] ** 2
             memory[1, :] = 0.0  # no last step: transpose's first step length is Buss's
+            free = least[0] >= margin
             drive, action, keep = started(drive, fparams, iparams, cost,
-                                          converged(errors, goal_flt, tol, angle_tol))
+                                          free and converged(errors, goal_flt, tol, angle_tol),
+                                          free)
         else:
             _goal_jacobian(world, joint_int, col_int, col_mult, col_axis, col_point, goal_int,
                            goal_flt, rows, jac_s, scratch, scratch2)
@@ -476,25 +551,38 @@ def _solve_in(
                 _weigh_turns(jac_s, e_step, goal_int, goal_flt, rows, tol, angle_tol)
             for v in range(nv):
                 locked[v] = 0
+            # watched pairs get rows below the goals': those below their aim or forced, then
+            # those a step would take below it (one-sided: a pair moving away has none)
+            watched = 0
+            for p in range(npairs):
+                d = results[p, R_DISTANCE]
+                if watched < extra and d < influence and (forced[p] or d < keep_clear):
+                    _watch(p, m + watched, joint_int, col_int, col_mult, col_axis, col_point,
+                           shape_int, pairs, results, scale, keep_clear, jac_all, e_all,
+                           scratch, scratch2)
+                    watched += 1
             pushing = False  # a DOF pushed against its limit in this step
-            for _pass in range(3):
+            for _pass in range(4):
                 if _pass > 0:  # a DOF pushed against its limit: its column leaves the step
                     for v in range(nv):
                         if locked[v]:
-                            for r in range(m):
-                                jac_s[r, v] = 0.0
+                            for r in range(m + watched):
+                                jac_all[r, v] = 0.0
+                rows_now = m + watched
+                k_now = min(rows_now, nv)
                 # dls: damping fades with the error (Sugihara's E + w), so it stays robust far
                 # from the goal and converges quadratically near it; lm adapts its own.
                 lam_sq = damping_sq if method == LM else min(damping_sq,
                                                              cost + 1e-6 * damping_sq)
-                flag = _step(method, jac_s, e_step, lam_sq, fparams, iparams, blocks, gram,
-                             small, work, memory, step_s)
+                flag = _step(method, jac_all[:rows_now], e_all[:rows_now], lam_sq, fparams,
+                             iparams, blocks, gram_pool[:k_now * k_now].reshape((k_now, k_now)),
+                             small_pool[:k_now], work, memory, step_s)
                 singular = singular or flag
                 if fparams[F_REST] > 0.0:
                     for v in range(nv):
                         z[v] = (fparams[F_REST] * to_rest[v] / scale[v]
                                 if scale[v] > 0.0 and not locked[v] else 0.0)
-                    pull = null_space_pull(jac_s, z)
+                    pull = null_space_pull(jac_all[:rows_now], z)
                     for v in range(nv):
                         step_s[v] += pull[v]
                 newly = False
@@ -506,6 +594,22 @@ def _solve_in(
                             or (q[qi] >= upper[qi] - _AT_LIMIT and dq[v] > 0.0)):
                         locked[v] = 1
                         newly = pushing = True
+                # a pair this step would take below its aim joins the watched ones
+                for p in range(npairs):
+                    d = results[p, R_DISTANCE]
+                    if (watched < extra and d < influence and not forced[p]
+                            and d >= keep_clear):
+                        _watch(p, m + watched, joint_int, col_int, col_mult, col_axis,
+                               col_point, shape_int, pairs, results, scale, keep_clear,
+                               jac_all, e_all, scratch, scratch2)
+                        rate = 0.0  # d distance along this step
+                        for v in range(nv):
+                            if not locked[v]:
+                                rate += jac_all[m + watched, v] * step_s[v]
+                        if d + rate / COLLISION_WEIGHT < keep_clear:
+                            forced[p] = 1  # watched from now on in this attempt
+                            watched += 1
+                            newly = True
                 if not newly:
                     break
             if not _all_finite(dq):  # a numerically failed step is never taken
@@ -524,24 +628,34 @@ def _solve_in(
             _evaluate(t_world, goal_int, goal_flt, rows, t_e, t_errors)
             t_cost = 0.5 * dot(t_e, t_e)
             accept = bool(np.isfinite(t_cost))
+            if npairs and accept:  # a step that takes a pair deeper below the margin: refused
+                place_shapes(t_world, shape_int, shape_flt, t_placed)
+                t_least[0] = pair_distances(shape_int, shape_flt, t_placed, pairs, influence,
+                                            t_results)
+                for p in range(npairs):
+                    if (t_results[p, R_DISTANCE] < margin
+                            and t_results[p, R_DISTANCE] < results[p, R_DISTANCE]):
+                        accept = False
+                        forced[p] = 1
             stuck = False
-            if method == LM and accept:
-                accept, damping_sq = lm_damping(damping_sq, cost, t_cost)
+            if method == LM and (accept or npairs):
+                accept, damping_sq = lm_damping(damping_sq, cost, t_cost if accept else np.inf)
                 stuck = damping_sq > LM_MAX_DAMPING_SQ
             if accept:
                 # the trial becomes the current state (copied: buffers keep their places)
                 for i in range(nq):
                     q[i] = q_new[i]
-                for i in range(state):  # world .. errors lie in pool[:state], the trial next
+                for i in range(state):  # world .. least lie in pool[:state], the trial next
                     pool[i] = pool[state + i]
                 cost = t_cost
             if method == TRANSPOSE:  # the step taken, in scaled coordinates, and its J^T e
                 for v in range(nv):
                     memory[1, v] = dq[v] / scale[v] if accept and scale[v] > 0.0 else 0.0
                     memory[2, v] = memory[0, v]
+            free = least[0] >= margin
             drive, action, keep = stepped(drive, fparams, iparams, cost,
-                                          converged(errors, goal_flt, tol, angle_tol), accept,
-                                          pushing, stuck)
+                                          free and converged(errors, goal_flt, tol, angle_tol),
+                                          free, accept, pushing, stuck)
         if hist_len < history.shape[0]:
             history[hist_len, 0] = cost
             history[hist_len, 1], history[hist_len, 2] = max_errors(errors)
@@ -551,6 +665,12 @@ def _solve_in(
                 q_out[i] = q[i]
             for g in range(ng):
                 errors_out[g, 0], errors_out[g, 1] = errors[g, 0], errors[g, 1]
+    least_out[0] = np.inf
+    if npairs:  # the answer's least distance, every pair measured
+        _fk(q_out, joint_int, origin, prim_int, prim_flt, no_custom, no_custom, t_world, t_axis,
+            t_point)
+        place_shapes(t_world, shape_int, shape_flt, t_placed)
+        least_out[0] = pair_distances(shape_int, shape_flt, t_placed, pairs, np.inf, t_results)
     status, success = outcome(drive)
     info[N_STATUS] = status
     info[N_ITERATIONS] = drive.total

@@ -96,7 +96,8 @@ def evaluate(model: Model, q: np.ndarray, goal_int: np.ndarray, goal_flt: np.nda
 
 def better(a: State, b: State, options: Options) -> bool:
     """True when `a` beats `b`: within tolerance where `b` is not, else a lower cost."""
-    return kernel_attempts.better(a.within(options), a.cost, b.within(options), b.cost)
+    return kernel_attempts.better(a.within(options), True, a.cost, b.within(options), True,
+                                  b.cost)
 
 
 class Driver:
@@ -118,14 +119,15 @@ class Driver:
     def started(self, cost: float, done: bool) -> tuple[int, bool]:
         """An attempt's start was evaluated: the driver's answer, and whether to keep it."""
         self.state, answer, keep = kernel_attempts.started(self.state, self.fparams,
-                                                           self.iparams, cost, done)
+                                                           self.iparams, cost, done, True)
         return answer, keep
 
     def stepped(self, cost: float, done: bool, accepted: bool = True, pushing: bool = False,
                 stuck: bool = False) -> tuple[int, bool]:
         """A step was taken (see `iksolve.kernels.attempts.stepped`): answer, and keep?"""
         self.state, answer, keep = kernel_attempts.stepped(
-            self.state, self.fparams, self.iparams, cost, done, accepted, pushing, stuck)
+            self.state, self.fparams, self.iparams, cost, done, True, accepted, pushing,
+            stuck)
         return answer, keep
 
     def gave_up(self) -> int:

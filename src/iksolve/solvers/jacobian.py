@@ -13,6 +13,7 @@ from ..kernels import goals as kgoals
 from ..kernels import layout, single
 from ..kernels.attempts import converged
 from ..model import Model
+from .collision import collision_tables
 from .memo import restart_table
 from .options import Options, kernel_parameters
 from .result import BufferResult, Result
@@ -57,12 +58,14 @@ class Plan:
         method: one of `METHODS`.
         options: the checked options.
         free: number of DOFs the solve may move (scale > 0).
-        direct: True when `iksolve.solve` may run the plan as it is (no fallback, no camera).
+        direct: True when `iksolve.solve` may run the plan as it is (no fallback, no camera,
+            no collision checks).
         fast: True when one goal may go straight to `run_packed`: direct, a DOF free to move,
             and not `inverse` (whose system must first be checked square).
         model_arrays: the kernel's model arguments, ``joint_int`` to ``upper``.
-        search: the kernel's arguments ``sample_lo`` to ``step_limit`` (restart ranges and
-            seeds, rest pose, column scale, step clamp).
+        search: the kernel's arguments ``sample_lo`` to ``pairs`` (restart ranges and
+            seeds, rest pose, column scale, step clamp, collision tables).
+        pair_names: per checked collision pair ``(frame_a, other)`` (`collision_tables`).
         params: the kernel's ``(fparams, iparams)``.
         packed: the same arrays packed for `iksolve.kernels.single.solve_packed`:
             ``(plan_int, plan_flt, seed_q, seed_frames)``.
@@ -77,15 +80,23 @@ class Plan:
     search: tuple[np.ndarray, ...]
     params: tuple[np.ndarray, np.ndarray]
     packed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    pair_names: list[tuple]
+
+    @property
+    def collision_tables(self) -> tuple[np.ndarray, ...]:
+        """``(shape_int, shape_flt, pairs)`` of the solve (`iksolve.kernels.collision`)."""
+        return self.search[-3:]
 
 
 def _pack(model: Model, search: tuple[np.ndarray, ...],
           params: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, ...]:
     """The arguments of `iksolve.kernels.single.solve_packed` from the kernel's separate ones."""
-    sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit = search
+    (sample_lo, sample_hi, seed_q, seed_frames, rest, scale, step_limit, shape_int, shape_flt,
+     pairs) = search
     plan_int, plan_flt = layout.pack_plan({
         **model.arrays._asdict(), "sample_lo": sample_lo, "sample_hi": sample_hi, "rest": rest,
-        "scale": scale, "step_limit": step_limit, "fparams": params[0], "iparams": params[1]})
+        "scale": scale, "step_limit": step_limit, "fparams": params[0], "iparams": params[1],
+        "shape_int": shape_int, "shape_flt": shape_flt, "pairs": pairs})
     return plan_int, plan_flt, seed_q, seed_frames
 
 
@@ -104,13 +115,15 @@ def make_plan(model: Model, method: str, options: Options, scale: np.ndarray) ->
     """
     check_compiled(model, method)
     model_arrays = tuple(model.arrays)
+    tables, pair_names = collision_tables(model, options.obstacles, options.self_collision,
+                                          scale)
     search = (*model._sample_range, *restart_table(model, options.seed), model._rest, scale,
-              _step_limits(model, options))
+              _step_limits(model, options), *tables)
     params = kernel_parameters(model, options, method)
     free = int(np.count_nonzero(scale))
-    direct = options.fallback is None and options.camera is None
+    direct = options.fallback is None and options.camera is None and not pair_names
     return Plan(method, options, free, direct, direct and free > 0 and method != "inverse",
-                model_arrays, search, params, _pack(model, search, params))
+                model_arrays, search, params, _pack(model, search, params), pair_names)
 
 
 def solve_planned(model: Model, goal_int: np.ndarray, goal_flt: np.ndarray, q0: np.ndarray,

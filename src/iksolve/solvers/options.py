@@ -11,6 +11,7 @@ from ..camera import Camera
 from ..errors import InputError
 from ..kernels import layout
 from ..model import Model
+from ..shapes import Shape, as_shape
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,14 @@ class Options:
             chains), "bone_length" for the others (sdls converges worse without it).
         pole: (3,) world point the knee (elbow) of an ``analytic`` two-bone solve points
             toward (the swivel); None: keep the current plane of the limb.
+        obstacles: world shapes (`iksolve.shapes`) the figure's own shapes
+            (`Model.collision_shapes`) must keep clear of; only frames a free DOF moves are
+            checked against them.
+        self_collision: also keep the figure's shapes clear of each other (the pairs of
+            `Model.collision_pairs` that a free DOF moves apart).
+        margin: the least distance every checked pair keeps [model units]; success needs it.
+        influence: pairs closer than this are measured and shape the steps [model units];
+            None: ``margin + 0.05 * model.characteristic_length``.
     """
 
     tolerance: float = 1e-4
@@ -110,6 +119,10 @@ class Options:
     fallback: str | None = None
     stiffness: str | np.ndarray | None = None
     pole: np.ndarray | None = None
+    obstacles: tuple[Shape, ...] = ()
+    self_collision: bool = False
+    margin: float = 0.0
+    influence: float | None = None
 
     @classmethod
     def from_kwargs(cls, options: dict[str, object], method: str) -> Options:
@@ -120,6 +133,8 @@ class Options:
             raise InputError(f"unknown solve option(s) {unknown}; known: {sorted(names)}")
         if "pixel_tolerance" in options and options.get("camera") is None:
             raise InputError("pixel_tolerance needs camera= (the screen it is measured on)")
+        if "obstacles" in options:
+            options = {**options, "obstacles": _shapes(options["obstacles"])}
         out = cls(**options)  # type: ignore[arg-type]
         if out.max_iterations is None:
             default = _DEFAULT_ITERATIONS.get(method, 50)
@@ -161,6 +176,14 @@ class Options:
                 raise InputError(f"pole must be a finite 3-vector, got {self.pole!r}")
         if self.target_clamp is not None:
             _positive("target_clamp", self.target_clamp)
+        if not isinstance(self.self_collision, bool):
+            raise InputError(f"self_collision must be True or False, got {self.self_collision!r}")
+        _positive("margin", self.margin, allow_zero=True)
+        if self.influence is not None:
+            _positive("influence", self.influence)
+            if self.influence <= self.margin:
+                raise InputError(f"influence ({self.influence}) must be > margin "
+                                 f"({self.margin})")
         for name in ("damping", "time_limit"):
             value = getattr(self, name)
             if value is not None:
@@ -176,6 +199,18 @@ class Options:
                 and self.max_attempt_iterations < self.max_iterations):
             raise InputError(f"max_attempt_iterations ({self.max_attempt_iterations}) must be "
                              f">= max_iterations ({self.max_iterations})")
+
+
+def _shapes(value: object) -> tuple[Shape, ...]:
+    """The obstacles as a tuple of shapes; InputError naming the first that is not one."""
+    if isinstance(value, Shape):
+        return (value,)
+    try:
+        items = tuple(value)  # type: ignore[arg-type]
+    except TypeError:
+        raise InputError(f"obstacles must be shapes (ik.Sphere, ik.Box, ...), got "
+                         f"{value!r}") from None
+    return tuple(as_shape(item, f"obstacles[{k}]") for k, item in enumerate(items))
 
 
 def _positive(name: str, value: object, allow_zero: bool = False) -> None:
@@ -205,7 +240,9 @@ def kernel_parameters(model: Model, options: Options, method: str) -> tuple[np.n
         "min_progress": options.min_progress, "pinv_cut": options.pinv_cut,
         "sdls_gamma": options.sdls_gamma,
         "target_clamp": np.inf if options.target_clamp is None else options.target_clamp,
-        "seed_turn": (length / 3.0) ** 2})
+        "seed_turn": (length / 3.0) ** 2, "margin": options.margin,
+        "influence": (options.margin + 0.05 * length if options.influence is None
+                      else options.influence)})
     iparams = layout.pack(layout.INT_PARAMS, {
         "method": layout.METHOD_CODES[method], "max_iterations": options.max_iterations,
         "restarts": options.restarts, "seed": options.seed,

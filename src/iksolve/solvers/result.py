@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,8 +12,10 @@ from ..kernels.layout import STATUSES
 __all__ = ["STATUSES", "BufferResult", "PackedAnswer", "Result"]
 
 # `iksolve.kernels.single.solve_packed`'s answer: a long history (or None), status code,
-# iterations, restarts, history rows, singular, success, position error, angle error, time [s]
-PackedAnswer = tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float, float]
+# iterations, restarts, history rows, singular, success, position error, angle error, least
+# pair distance, time [s]
+PackedAnswer = tuple[np.ndarray | None, int, int, int, int, bool, bool, float, float, float,
+                     float]
 
 
 @dataclass
@@ -21,7 +24,9 @@ class Result:
 
     Attributes:
         q: (nq,) joint values, always within limits.
-        success: True exactly when every goal is within tolerance at `q`.
+        success: True exactly when every goal is within tolerance at `q` and, with collision
+            checks (``obstacles=``, ``self_collision=``), every checked pair is at least
+            ``margin`` apart.
         status: "converged", "local_minimum", "max_iterations" or "time_limit".
         iterations: steps taken over all attempts.
         position_error: largest position error over the goals at `q` [model units].
@@ -37,6 +42,8 @@ class Result:
             measured inside it (the Python call around it adds a few microseconds).
         singular: True when the `inverse` method met a singular Jacobian.
         goal_errors: (ng, 2) position and angle error per goal, -1 where not applicable.
+        min_distance: the least signed distance over the checked collision pairs at `q`
+            [model units], negative where shapes overlap; inf without collision checks.
     """
 
     q: np.ndarray
@@ -51,6 +58,7 @@ class Result:
     time: float = 0.0
     singular: bool = False
     goal_errors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    min_distance: float = math.inf
 
     def __repr__(self) -> str:
         return (f"Result(success={self.success}, status={self.status!r}, "
@@ -72,7 +80,7 @@ class BufferResult(Result):
                  method: str) -> None:
         """From the tuple `iksolve.kernels.single.solve_packed` returns and its ``out``."""
         (long_history, code, self.iterations, self.restarts, rows, self.singular, self.success,
-         self.position_error, self.angle_error, self.time) = raw
+         self.position_error, self.angle_error, self.min_distance, self.time) = raw
         self.q = buffer[:nq]
         self.status = STATUSES[code]
         self.method = method

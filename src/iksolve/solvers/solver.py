@@ -22,9 +22,11 @@ from ..goals import POSE, POSITION, Goal, encode_goals
 from ..kernels import attempts as kernel_attempts
 from ..kernels.layout import G_FRAME, G_TARGET, G_TOLERANCE, STATUSES
 from ..model import Model
+from ..shapes import Shape
 from .analytic import solve_analytic
 from .batch import BatchResult, run_batch
 from .ccd import solve_ccd
+from .collision import collision_tables, least_distance
 from .fabrik import solve_fabrik
 from .jacobian import METHODS as JACOBIAN_METHODS
 from .jacobian import (
@@ -96,6 +98,12 @@ class Solver:
         opts = Options.from_kwargs(options, method)
         if opts.fallback is not None and opts.fallback not in METHOD_NAMES:
             raise InputError(f"unknown fallback {opts.fallback!r}; choose one of {METHOD_NAMES}")
+        if opts.obstacles or opts.self_collision:
+            for role, name in (("method", method), ("fallback", opts.fallback)):
+                if name is not None and name not in JACOBIAN_METHODS:
+                    raise InputError(f"{role} {name!r} does not check collisions; obstacles= "
+                                     f"and self_collision= need a Jacobian method: "
+                                     f"{', '.join(JACOBIAN_METHODS)}")
         if separate and base is None:
             raise InputError("separate=True needs base= (the root frame of every chain)")
         if base is not None:
@@ -205,7 +213,9 @@ class Solver:
         second.history = np.concatenate([result.history, second.history])
         # (the errors stand for the cost: the two methods may scale their columns differently)
         return second if kernel_attempts.better(
-            second.success, second.position_error + second.angle_error, result.success,
+            second.success, second.min_distance >= opts.margin,
+            second.position_error + second.angle_error, result.success,
+            result.min_distance >= opts.margin,
             result.position_error + result.angle_error) else result
 
     def _solve_chains(self, goal_int: np.ndarray, goal_flt: np.ndarray,
@@ -233,13 +243,16 @@ class Solver:
             if last.status == "time_limit":
                 break
         errors = goal_errors(model, q, goal_int, goal_flt)
-        success = within_tolerance(errors, goal_flt, opts)
+        tables, _ = collision_tables(model, opts.obstacles, opts.self_collision,
+                                     np.max(scales, axis=0))
+        least = least_distance(model, q, tables)
+        success = within_tolerance(errors, goal_flt, opts) and least >= opts.margin
         status = STATUSES[kernel_attempts.final_status(STATUSES.index(last.status), success)]
         return Result(q=q, success=success, status=status, iterations=iterations,
                       position_error=float(max(errors[:, 0].max(), 0.0)),
                       angle_error=float(max(errors[:, 1].max(), 0.0)),
                       history=np.concatenate(histories), method=self.method,
-                      time=perf_counter() - start, goal_errors=errors)
+                      time=perf_counter() - start, goal_errors=errors, min_distance=least)
 
 
 def _warn_of_shared_joints(model: Model, scales: list[np.ndarray]) -> None:
@@ -306,11 +319,15 @@ def solver_for(model: Model, method: str, options: dict[str, object],
                base: str | None = None, separate: bool = False) -> Solver:
     """A `Solver` for these arguments: a remembered one when every value is plain.
 
-    Plain: numbers, strings, None, frame names in `frozen`, and a bool `active` mask
-    (remembered by its bytes).
+    Plain: numbers, strings, None, frame names in `frozen`, a bool `active` mask
+    (remembered by its bytes) and obstacles given as a list or tuple of shapes (values).
     """
     frozen = _names(frozen)
-    plain = all(type(value) in _PLAIN_VALUES for value in options.values()) and all(
+    obstacles = options.get("obstacles")
+    if type(obstacles) in (list, tuple) and all(isinstance(s, Shape) for s in obstacles):
+        options = {**options, "obstacles": tuple(obstacles)}
+    plain = all(type(value) in _PLAIN_VALUES or (name == "obstacles" and type(value) is tuple)
+                for name, value in options.items()) and all(
         type(name) is str for name in frozen)
     mask = None
     if active is not None:
