@@ -4,7 +4,7 @@
 the pairs to check for `iksolve.kernels.collision`; `distances` measures them at one
 configuration. A pair is checked only when a DOF that may move can change its distance: a
 shape against the world when a free DOF moves its frame, two of the figure's shapes (a pair
-of `Model.collision_pairs`) when a free DOF moves one frame and not the other.
+of `self_pairs`) when a free DOF moves one frame and not the other.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..collision_pairs import prune_pairs
 from ..kernels import collision as kc
 from ..kernels.layout import (
     BOX,
@@ -26,7 +27,10 @@ from ..kernels.layout import (
 )
 from ..model import Model
 from ..shapes import Shape
+from .memo import memo_of
 
+SAMPLED_CONFIGURATIONS = 2000  # random configurations `self_pairs` samples, once per model
+SAMPLE_SEED = 0
 NO_TABLES = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, SHAPE_FLOATS + 1)),
              np.zeros((0, 2), dtype=np.int64))
 
@@ -53,16 +57,46 @@ def _moving_dofs(model: Model, frame: int, free: np.ndarray) -> frozenset[int]:
     return frozenset(int(v) for v in np.flatnonzero(free) if int(owners[v]) in chain)
 
 
+def self_pairs(model: Model) -> tuple[tuple[str, str], ...]:
+    """The self-collision pairs a solve checks: `Model.collision_pairs`, sampled.
+
+    Those that overlap in no or nearly every one of `SAMPLED_CONFIGURATIONS` random
+    configurations are left out, as MoveIt's setup assistant leaves out the pairs "never"
+    and "always" in collision: one never seen touching is taken as unable to, one touching
+    nearly always as touching by design (it would hold every solve). Sampled once per model
+    and process (a Panda: about a second).
+    """
+    memo = memo_of(model)
+    if memo.self_pairs is None:
+        pairs = model.collision_pairs()
+        tables, names = collision_tables(model, (), True, None, pairs)
+        owner = [pairs.index(name) for name in names]
+
+        def distance(q: np.ndarray, _: object) -> np.ndarray:
+            out = np.full(len(pairs), np.inf)
+            np.minimum.at(out, owner, pair_results(model, q, tables)[:, kc.R_DISTANCE])
+            return out
+
+        rng = np.random.default_rng(SAMPLE_SEED)
+        samples = np.array([model.random_configuration(rng)
+                            for _ in range(SAMPLED_CONFIGURATIONS)])
+        memo.self_pairs = prune_pairs(pairs, distance, samples) if pairs else ()
+    return memo.self_pairs
+
+
 def collision_tables(model: Model, obstacles: Sequence[Shape], self_collision: bool,
-                     scale: np.ndarray | None) -> tuple[tuple[np.ndarray, ...], list[tuple]]:
+                     scale: np.ndarray | None,
+                     pairs_of_frames: Sequence[tuple[str, str]] | None = None
+                     ) -> tuple[tuple[np.ndarray, ...], list[tuple]]:
     """The kernel's ``(shape_int, shape_flt, pairs)`` and a name for each pair.
 
     Args:
         model: the figure, with its `collision_shapes`.
         obstacles: world shapes.
-        self_collision: check `Model.collision_pairs` too.
+        self_collision: check the figure's shapes against each other too.
         scale: (nv,) column scale (0: a frozen DOF); None: every pair, moving or not (for
             measuring, as `distances` does).
+        pairs_of_frames: the frame pairs checked with `self_collision`; None: `self_pairs`.
 
     Returns:
         The tables, and per pair ``(frame_a, other)``: frame names, or for an obstacle its
@@ -90,7 +124,8 @@ def collision_tables(model: Model, obstacles: Sequence[Shape], self_collision: b
                 pairs.append((s, at))
                 names.append((model.joint_names[frames[s]], k))
     if self_collision:
-        for name_a, name_b in model.collision_pairs():
+        for name_a, name_b in (self_pairs(model) if pairs_of_frames is None
+                               else pairs_of_frames):
             fa, fb = model.frame_index(name_a), model.frame_index(name_b)
             if scale is not None and moved.get(fa, frozenset()) == moved.get(fb, frozenset()):
                 continue  # no free DOF moves one and not the other
@@ -131,7 +166,7 @@ def distances(model: Model, q: Sequence[float] | np.ndarray, obstacles: Sequence
         model: the figure, with its `collision_shapes`.
         q: (nq,) configuration.
         obstacles: world shapes (`iksolve.shapes`).
-        self_collision: include the pairs of `Model.collision_pairs`.
+        self_collision: include the figure's own pairs (`self_pairs`).
 
     Returns:
         ``(frame_a, other, distance)`` per pair of shapes, nearest first: `other` a frame

@@ -26,11 +26,14 @@ class Memo:
         solvers: solvers by the arguments that made them (`iksolve.solvers.solver`).
         last: per method, the options the last plain `solve` call gave, the type of each
             value, and its solver: ``(options, {name: type}, solver)``.
+        self_pairs: the self-collision pairs checked (`iksolve.solvers.collision`), None
+            until first needed.
     """
 
     restart_tables: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     solvers: dict[tuple, object] = field(default_factory=dict)
     last: dict[str, tuple[dict, dict, object]] = field(default_factory=dict)
+    self_pairs: tuple[tuple[str, str], ...] | None = None
 
 
 _MEMOS: dict[int, Memo] = {}  # id(model) -> its memo, dropped when the model is

@@ -90,7 +90,7 @@ class Options:
             (`Model.collision_shapes`) must keep clear of; only frames a free DOF moves are
             checked against them.
         self_collision: also keep the figure's shapes clear of each other (the pairs of
-            `Model.collision_pairs` that a free DOF moves apart).
+            `iksolve.solvers.collision.self_pairs` that a free DOF moves apart).
         margin: the least distance every checked pair keeps [model units]; success needs it.
         influence: pairs closer than this are measured and shape the steps [model units];
             None: ``margin + 0.05 * model.characteristic_length``.
