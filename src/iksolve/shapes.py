@@ -44,7 +44,7 @@ def _vector(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
     return arr
 
 
-def _length(value: object, what: str, allow_zero: bool = False) -> float:
+def checked_length(value: object, what: str, allow_zero: bool = False) -> float:
     """A finite number > 0 (>= 0 with `allow_zero`); InputError naming `what` otherwise."""
     try:
         number = float(value)  # type: ignore[arg-type]
@@ -139,7 +139,7 @@ class Sphere(Shape):
 
     def __init__(self, center: Sequence[float] | np.ndarray, radius: float):
         self._set(np.eye(3), _vector(center, "center"), (0.0, 0.0, 0.0),
-                  _length(radius, "radius"))
+                  checked_length(radius, "radius"))
 
     @property
     def center(self) -> np.ndarray:
@@ -169,7 +169,8 @@ class Capsule(Shape):
         axis = b - a
         length = float(np.linalg.norm(axis))
         rotation = _frame_along(axis / length) if length > 0.0 else np.eye(3)
-        self._set(rotation, 0.5 * (a + b), (0.0, 0.0, 0.5 * length), _length(radius, "radius"))
+        self._set(rotation, 0.5 * (a + b), (0.0, 0.0, 0.5 * length),
+                  checked_length(radius, "radius"))
 
     @property
     def p0(self) -> np.ndarray:
@@ -233,7 +234,8 @@ class Cylinder(Shape):
                  length: float):
         transform = _pose(pose, "pose")
         self._set(transform[:3, :3], transform[:3, 3],
-                  (_length(radius, "radius"), 0.0, 0.5 * _length(length, "length")), 0.0)
+                  (checked_length(radius, "radius"), 0.0,
+                   0.5 * checked_length(length, "length")), 0.0)
 
     @property
     def radius(self) -> float:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -11,7 +10,7 @@ from ..camera import Camera
 from ..errors import InputError
 from ..kernels import layout
 from ..model import Model
-from ..shapes import Shape, as_shape
+from ..shapes import Shape, as_shape, checked_length
 
 
 @dataclass(frozen=True)
@@ -214,13 +213,7 @@ def _shapes(value: object) -> tuple[Shape, ...]:
 
 
 def _positive(name: str, value: object, allow_zero: bool = False) -> None:
-    try:
-        number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise InputError(f"{name} must be finite and {bound}, got {value!r}")
+    checked_length(value, name, allow_zero)
 
 
 def _integer(name: str, value: object, minimum: int) -> None:
