@@ -28,6 +28,7 @@ from ..kernels.layout import (
 from ..model import Model
 from ..shapes import Shape
 from .memo import memo_of
+from .options import _shapes
 
 SAMPLED_CONFIGURATIONS = 2000  # random configurations `self_pairs` samples, once per model
 SAMPLE_SEED = 0
@@ -176,8 +177,6 @@ def distances(model: Model, q: Sequence[float] | np.ndarray, obstacles: Sequence
     Raises:
         InputError: q or an obstacle is not valid.
     """
-    from .options import _shapes
-
     q_arr = model.check_config(q)
     tables, names = collision_tables(model, _shapes(obstacles), bool(self_collision), None)
     if not names:
