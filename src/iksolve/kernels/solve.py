@@ -458,7 +458,8 @@ def _solve_in(
     for i in range(scalar_q.shape[0]):
         v_to_q[scalar_v[i]] = scalar_q[i]
     locked = ints[ng + nb + 2 + nv:ng + nb + 2 + 2 * nv]  # 1: at a limit it is pushed against
-    # 1: a pair a refused step took deeper below the margin (watched for the attempt)
+    # 1: a pair watched for the rest of the attempt (a refused step took it deeper below the
+    # margin, or a step would have taken it below its aim)
     forced = ints[ng + nb + 2 + 2 * nv:ng + nb + 2 + 2 * nv + npairs]
     # every float buffer is a view of the pool (one allocation per call, none per iteration)
     state = _state_size(nj, nc, m, ng, ns, npairs)

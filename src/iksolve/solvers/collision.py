@@ -51,13 +51,6 @@ def bounding_radius(shape: Shape) -> float:
     return np.inf
 
 
-def _moving_dofs(model: Model, frame: int, free: np.ndarray) -> frozenset[int]:
-    """The free DOFs (indices) whose motion moves `frame`."""
-    owners = model._dof_owner
-    chain = set(model.ancestors(frame))
-    return frozenset(int(v) for v in np.flatnonzero(free) if int(owners[v]) in chain)
-
-
 def self_pairs(model: Model) -> tuple[tuple[str, str], ...]:
     """The self-collision pairs a solve checks: `Model.collision_pairs`, sampled.
 
@@ -114,7 +107,8 @@ def collision_tables(model: Model, obstacles: Sequence[Shape], self_collision: b
             first.setdefault(name, []).append(len(shapes))
             frames.append(index)
             shapes.append(shape)
-    moved = {f: _moving_dofs(model, f, free) for f in set(frames)}
+    moved = {f: frozenset(np.flatnonzero(model.active_dofs(tip=f) & free).tolist())
+             for f in set(frames)}  # the free DOFs that move each frame
     pairs, names = [], []
     for k, obstacle in enumerate(obstacles):
         at = len(shapes)
