@@ -393,6 +393,17 @@ def test_skel_default_swapped_and_flat_boxes():
     assert "flat" not in shapes
 
 
+def test_skel_boxes_at_the_ends_of_the_float_range_stay_finite():
+    # corners near +-1.8e308 (a round trip the .skel property test draws) used to overflow
+    # in the center and the extents; a box thinner than the smallest float is flat
+    huge = ik.io.read_skel("balljoint r { boxmin -1.7e308 -1 -1 boxmax 1.7e308 1 1 }\n")
+    box = huge.collision_shapes["r"][0]
+    assert box.half_extents.tolist() == [1.7e308, 1.0, 1.0]
+    assert box.pose[:3, 3].tolist() == [0.0, 0.0, 0.0]
+    thin = ik.io.read_skel("balljoint r { boxmin 0 0 0 boxmax 5e-324 1 1 }\n")
+    assert "r" not in thin.collision_shapes
+
+
 def test_bvh_bones_are_capsules_from_the_joint_to_each_child(shared_data):
     model = ik.load(shared_data / "bvh" / "cmu_12_01_walk.bvh")
     shapes = model.collision_shapes

@@ -26,12 +26,13 @@ BONE_RADIUS = 0.15
 def skel_box(boxmin: Sequence[float], boxmax: Sequence[float]) -> tuple[Box, ...]:
     """The `Box` between two corners (3,) each in a joint's frame; none where it is flat."""
     corners = np.array([boxmin, boxmax], dtype=float)
-    low, high = corners.min(axis=0), corners.max(axis=0)
-    if (high <= low).any():
+    low, high = 0.5 * corners.min(axis=0), 0.5 * corners.max(axis=0)  # halved: no overflow
+    half = high - low
+    if (half <= 0.0).any():  # flat (or thinner than the smallest float)
         return ()
     pose = np.eye(4)
-    pose[:3, 3] = 0.5 * (low + high)
-    return (Box(pose, 0.5 * (high - low)),)
+    pose[:3, 3] = low + high
+    return (Box(pose, half),)
 
 
 def bvh_bones(child_offsets: Sequence[Sequence[float]]) -> tuple[Capsule, ...]:
